@@ -1,0 +1,1 @@
+//! dynamics (placeholder, being built).

@@ -1,0 +1,1 @@
+//! planner (placeholder, being built).

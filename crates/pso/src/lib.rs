@@ -1,0 +1,1 @@
+//! pso (placeholder, being built).

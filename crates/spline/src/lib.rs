@@ -1,0 +1,1 @@
+//! spline (placeholder, being built).
