@@ -1,1 +1,43 @@
-//! dynamics (placeholder, being built).
+//! Task-space dynamics of a general 6-UPS (Stewart–Gough) parallel manipulator.
+//!
+//! Implements the chapter's Boltzmann–Hamel–d'Alembert model:
+//! - the robot model (general geometry and inertia, [`Robot`], loaded from JSON),
+//! - kinematics: leg vectors from the loop closure (Eq. 2), leg rates (Eq. 8), leg
+//!   angular velocities under the no-spin assumption (Eqs. 7, 9), `Jacob` (Eq. 11),
+//!   leg accelerations,
+//! - the task-space matrices `M_p`, `D_p`, `G_p` of the Appendix (Eq. A1) with
+//!   `M_p ẍ + D_p ẋ + G_p = f_p = C_1ᵀ Jacobᵀ f` (Eq. 12),
+//! - inverse dynamics (Eq. 13) on an allocation-free hot path, and forward dynamics
+//!   `ẍ = M_p⁻¹ (f_p − D_p ẋ − G_p)` with a fixed-step RK4 integrator.
+//!
+//! Conventions: SI units, radians; task coordinates `x = [p; ψ θ φ]`; `f_i > 0` extends
+//! leg i and the power delivered by the actuators is `fᵀ l̇`. Leg frames are
+//! `R_i = Rz(α_i) Ry(β_i)` (universal joint whose first axis is the N-frame z axis), with
+//! the x axis along the leg. See `docs/dynamics.md` for the derivation.
+//!
+//! ```
+//! use dynamics::{Robot, nalgebra::Vector6};
+//! let robot = Robot::from_json_str(include_str!("../../../data/robots/chapter-as-printed.json")).unwrap();
+//! let x = Vector6::new(1.6, 0.2, 0.6, 0.0, 0.0, 0.0);
+//! let id = robot.inverse_dynamics(&x, &Vector6::zeros(), &Vector6::zeros()).unwrap();
+//! // At rest the legs carry the weight; the forces are finite.
+//! assert!(id.forces.iter().all(|f| f.is_finite()));
+//! ```
+
+mod bodies;
+mod error;
+mod kinematics;
+mod model;
+mod robot;
+mod simulate;
+
+pub use bodies::{Body, BodyKind};
+pub use error::DynamicsError;
+pub use geometry::nalgebra;
+pub use kinematics::{DEFAULT_SINGULARITY_RCOND, Kinematics, LegGeometry};
+pub use model::{InverseDynamics, TaskSpaceDynamics};
+pub use robot::{
+    InertiaSpec, Leg, LegSpec, LegSpin, PlatformSpec, Robot, RobotError, RobotSpec, Segment,
+    SegmentSpec, UpperSegmentSpec,
+};
+pub use simulate::{State, rk4_step, simulate};

@@ -11,7 +11,9 @@ pub const EULER_SINGULARITY_TOL: f64 = 1e-9;
 #[non_exhaustive]
 pub enum GeometryError {
     /// `C_L` is singular at `θ = ±π/2`: body angular velocity has no unique Euler rates.
-    #[error("Euler angles are at gimbal lock: theta = {theta} rad (|cos theta| = {cos_theta:e} < {EULER_SINGULARITY_TOL:e})")]
+    #[error(
+        "Euler angles are at gimbal lock: theta = {theta} rad (|cos theta| = {cos_theta:e} < {EULER_SINGULARITY_TOL:e})"
+    )]
     EulerSingular {
         /// The pitch angle θ in radians.
         theta: f64,

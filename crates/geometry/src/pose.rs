@@ -49,7 +49,10 @@ impl Pose {
 
     /// True when every coordinate is finite.
     pub fn is_finite(&self) -> bool {
-        self.position.iter().chain(self.euler.iter()).all(|v| v.is_finite())
+        self.position
+            .iter()
+            .chain(self.euler.iter())
+            .all(|v| v.is_finite())
     }
 }
 

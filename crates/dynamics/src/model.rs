@@ -1,0 +1,353 @@
+use geometry::skew;
+use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix, Vector3, Vector4, Vector6};
+
+use crate::kinematics::{Kinematics, LegMotion, PlatformMotion, check_finite, stack};
+use crate::{DEFAULT_SINGULARITY_RCOND, DynamicsError, Leg, Robot};
+
+/// The task-space matrices of Eq. 12 at a state `(x, ẋ)`:
+/// `M_p ẍ + D_p ẋ + G_p = f_p`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskSpaceDynamics {
+    /// Inertia matrix `M_p = C_1ᵀ (M_1 + J_1ᵀ M_2 J_1) C_1`.
+    pub m_p: Matrix6<f64>,
+    /// Coriolis/centrifugal matrix `D_p` (the chapter's `C_p`), chosen so that
+    /// `Ṁ_p − 2 D_p` is skew-symmetric.
+    pub d_p: Matrix6<f64>,
+    /// Gravity vector `G_p = C_1ᵀ (G_1 + J_1ᵀ G_2)`.
+    pub g_p: Vector6<f64>,
+    /// `C_1 = diag(I₃, C_B)`.
+    pub c1: Matrix6<f64>,
+    /// `Jacob` at the pose.
+    pub jacobian: Matrix6<f64>,
+}
+
+impl TaskSpaceDynamics {
+    /// Generalised force `f_p = C_1ᵀ Jacobᵀ f` of actuator forces `f`.
+    pub fn generalised_force(&self, f: &Vector6<f64>) -> Vector6<f64> {
+        self.c1.transpose() * self.jacobian.transpose() * f
+    }
+
+    /// Kinetic energy `½ ẋᵀ M_p ẋ` of the model.
+    pub fn kinetic_energy(&self, xd: &Vector6<f64>) -> f64 {
+        0.5 * xd.dot(&(self.m_p * xd))
+    }
+}
+
+/// Result of [`Robot::inverse_dynamics`] at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InverseDynamics {
+    /// Actuator forces `f` (Eq. 13), N; positive extends the leg.
+    pub forces: Vector6<f64>,
+    /// Leg lengths `l_i`, m.
+    pub lengths: Vector6<f64>,
+    /// Leg rates `l̇_i`, m/s.
+    pub rates: Vector6<f64>,
+    /// Leg accelerations `l̈_i`, m/s².
+    pub accelerations: Vector6<f64>,
+    /// `det(Jacob)`.
+    pub det_jacobian: f64,
+    /// Ratio of smallest to largest LU pivot of `Jacob`, a cheap conditioning indicator.
+    pub pivot_ratio: f64,
+}
+
+impl InverseDynamics {
+    /// Actuator power `fᵀ l̇`, W.
+    pub fn power(&self) -> f64 {
+        self.forces.dot(&self.rates)
+    }
+}
+
+/// `(M, D, G)` in the quasi-velocities `v_1`.
+type QuasiVelocityMatrices = (Matrix6<f64>, Matrix6<f64>, Vector6<f64>);
+
+/// Inertia terms of one leg that depend on the stroke `l_i1` (leg frame).
+struct LegInertia {
+    /// `I_i` (Appendix): both segments about the base joint.
+    i: Matrix3<f64>,
+    /// `∂I_i/∂l_i1`.
+    di: Matrix3<f64>,
+    /// `m_i2 d̃_i2 s_i`: the coupling column `M_43`.
+    h: Vector3<f64>,
+    /// First mass moment `m_i1 d_i1 + m_i2 (l_i1 s_i + d_i2)` about the base joint.
+    c: Vector3<f64>,
+    m2: f64,
+}
+
+fn leg_inertia(leg: &Leg, l1: f64) -> LegInertia {
+    let s = Vector3::x();
+    let st = skew(&s);
+    let d2t = skew(&leg.upper.com);
+    let m2 = leg.upper.mass;
+    let sym = st * d2t + d2t * st;
+    let st2 = st * st;
+    LegInertia {
+        i: leg.lower.inertia_origin + leg.upper.inertia_origin - m2 * l1 * l1 * st2 - m2 * l1 * sym,
+        di: -2.0 * m2 * l1 * st2 - m2 * sym,
+        h: m2 * leg.upper.com.cross(&s),
+        c: leg.lower.mass * leg.lower.com + m2 * (l1 * s + leg.upper.com),
+        m2,
+    }
+}
+
+/// LU-solve `Jacobᵀ f = w`, refusing near-singular `Jacob`.
+fn solve_forces(
+    jacobian: &Matrix6<f64>,
+    w: &Vector6<f64>,
+    x: &Vector6<f64>,
+) -> Result<(Vector6<f64>, f64, f64), DynamicsError> {
+    let lu = jacobian.transpose().lu();
+    let det = lu.determinant();
+    let u = lu.u();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for k in 0..6 {
+        let d = u[(k, k)].abs();
+        lo = lo.min(d);
+        hi = hi.max(d);
+    }
+    let rcond = if hi > 0.0 { lo / hi } else { 0.0 };
+    let singular = || DynamicsError::SingularJacobian {
+        det,
+        rcond,
+        threshold: DEFAULT_SINGULARITY_RCOND,
+        pose: (*x).into(),
+    };
+    if !(rcond >= DEFAULT_SINGULARITY_RCOND) {
+        return Err(singular());
+    }
+    let f = lu.solve(w).ok_or_else(singular)?;
+    if f.iter().all(|v| v.is_finite()) {
+        Ok((f, det, rcond))
+    } else {
+        Err(singular())
+    }
+}
+
+impl Robot {
+    /// Inverse dynamics (Eq. 13): actuator forces for the state `(x, ẋ)` and task-space
+    /// acceleration `ẍ`, together with leg lengths, rates and accelerations.
+    ///
+    /// This is the planner's hot path: fixed-size types, no allocation, no matrix
+    /// assembly (it evaluates `J_1ᵀ (M_2 v̇_2 + D_2 v_2 + G_2)` leg by leg as vectors). It
+    /// equals `(C_1ᵀ Jacobᵀ)⁻¹ (M_p ẍ + D_p ẋ + G_p)` computed from
+    /// [`Robot::task_space_dynamics`], and stays defined at θ = ±π/2.
+    ///
+    /// # Errors
+    /// [`DynamicsError::SingularJacobian`] near a singularity (never inf/NaN),
+    /// [`DynamicsError::NonFinite`], [`DynamicsError::LegFrame`].
+    pub fn inverse_dynamics(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+    ) -> Result<InverseDynamics, DynamicsError> {
+        check_finite(xd, "velocity")?;
+        check_finite(xdd, "acceleration")?;
+        let kin = self.kinematics(x)?;
+        let pm = PlatformMotion::new(x, xd);
+        let gdd = Vector3::new(xdd[3], xdd[4], xdd[5]);
+        let gd = Vector3::new(xd[3], xd[4], xd[5]);
+        let pdd = Vector3::new(xdd[0], xdd[1], xdd[2]);
+        let w = pm.omega;
+        let wd = pm.c_b * gdd + pm.c_b_dot * gd;
+        let g = self.gravity;
+        let ib = self.platform_inertia;
+        // Platform: M_1 v̇_1 + D_1 v_1 + G_1.
+        let mut force = self.platform_mass * (pdd - g);
+        let mut torque = ib * wd + w.cross(&(ib * w));
+        let mut rates = Vector6::zeros();
+        let mut accels = Vector6::zeros();
+        for i in 0..6 {
+            let geo = &kin.legs[i];
+            let mo = kin.leg_motion(self, i, &pm)?;
+            let b = self.platform_points[i];
+            let wxb = w.cross(&b);
+            let a_b = pdd + kin.rotation * (wd.cross(&b) + w.cross(&wxb));
+            let l = geo.length;
+            let u = geo.unit;
+            let ldot = mo.ldot;
+            let lddot = (mo.v_b.norm_squared() - ldot * ldot) / l + u.dot(&a_b);
+            // Perpendicular part of the leg's angular velocity (Eq. 9) and its rate in the
+            // leg frame, which turns with the full frame angular velocity.
+            let q = -mo.frame_omega.cross(&mo.rel) + geo.frame.transpose() * a_b;
+            let omd_perp = -(ldot / l) * mo.omega + Vector3::new(0.0, -q.z, q.y) / l;
+            let spin_dot = mo.spin_map_dot.dot(&mo.v_b) + mo.spin_map.dot(&a_b);
+            let om = mo.frame_omega;
+            let omd = omd_perp + Vector3::new(spin_dot, 0.0, 0.0);
+            let li = leg_inertia(&self.legs[i], geo.stroke);
+            let ri_g = geo.frame.transpose() * g;
+            let iw = li.i * om;
+            let q_l =
+                li.m2 * lddot + li.h.dot(&omd) - 0.5 * om.dot(&(li.di * om)) - li.m2 * g.dot(&u);
+            let q_w = li.h * lddot
+                + li.i * omd
+                + ldot * (li.di * om)
+                + om.cross(&(li.h * ldot + iw))
+                + ri_g.cross(&li.c);
+            // J_1ᵢᵀ q: equivalent force at the platform joint, N frame.
+            let f_b =
+                u * q_l + geo.frame * Vector3::new(0.0, q_w.z, -q_w.y) / l + q_w.x * mo.spin_map;
+            force += f_b;
+            torque += b.cross(&(kin.rotation.transpose() * f_b));
+            rates[i] = ldot;
+            accels[i] = lddot;
+        }
+        let (forces, det, rcond) = solve_forces(&kin.jacobian, &stack(&force, &torque), x)?;
+        Ok(InverseDynamics {
+            forces,
+            lengths: kin.lengths(),
+            rates,
+            accelerations: accels,
+            det_jacobian: det,
+            pivot_ratio: rcond,
+        })
+    }
+
+    /// The matrices `M_p`, `D_p`, `G_p` of Eq. 12 (Appendix, Eq. A1) at `(x, ẋ)`.
+    ///
+    /// # Errors
+    /// [`DynamicsError::NonFinite`], [`DynamicsError::LegFrame`].
+    pub fn task_space_dynamics(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+    ) -> Result<TaskSpaceDynamics, DynamicsError> {
+        check_finite(xd, "velocity")?;
+        let kin = self.kinematics(x)?;
+        let pm = PlatformMotion::new(x, xd);
+        let (m, d, g) = self.quasi_velocity_matrices(&kin, &pm)?;
+        let mut c1 = Matrix6::identity();
+        let mut c1d = Matrix6::zeros();
+        c1.fixed_view_mut::<3, 3>(3, 3).copy_from(&pm.c_b);
+        c1d.fixed_view_mut::<3, 3>(3, 3).copy_from(&pm.c_b_dot);
+        let c1t = c1.transpose();
+        Ok(TaskSpaceDynamics {
+            m_p: c1t * m * c1,
+            d_p: c1t * m * c1d + c1t * d * c1,
+            g_p: c1t * g,
+            c1,
+            jacobian: kin.jacobian,
+        })
+    }
+
+    /// `M = M_1 + Σ J_1ᵀ M_2 J_1`, `D = D_1 + Σ J_1ᵀ (D_2 J_1 + M_2 J̇_1)`,
+    /// `G = G_1 + Σ J_1ᵀ G_2` in the quasi-velocities `v_1 = [ṗ; ω_B]`.
+    fn quasi_velocity_matrices(
+        &self,
+        kin: &Kinematics,
+        pm: &PlatformMotion,
+    ) -> Result<QuasiVelocityMatrices, DynamicsError> {
+        let mut m = Matrix6::zeros();
+        let mut d = Matrix6::zeros();
+        let mut g6 = Vector6::zeros();
+        let g = self.gravity;
+        let ib = self.platform_inertia;
+        for k in 0..3 {
+            m[(k, k)] = self.platform_mass;
+            g6[k] = -self.platform_mass * g[k];
+        }
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&ib);
+        d.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(-skew(&(ib * pm.omega))));
+        let st = skew(&Vector3::x());
+        let wt = skew(&pm.omega);
+        for i in 0..6 {
+            let geo = &kin.legs[i];
+            let mo: LegMotion = kin.leg_motion(self, i, pm)?;
+            let l = geo.length;
+            let rbbt = kin.rotation * skew(&self.platform_points[i]);
+            // [I, −R_B b̃] maps v_1 to the platform-joint velocity.
+            let mut pj = SMatrix::<f64, 3, 6>::zeros();
+            pj.fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&Matrix3::identity());
+            pj.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-rbbt));
+            let mut pj_dot = SMatrix::<f64, 3, 6>::zeros();
+            pj_dot
+                .fixed_view_mut::<3, 3>(0, 3)
+                .copy_from(&(-kin.rotation * wt * skew(&self.platform_points[i])));
+            let rit = geo.frame.transpose();
+            let w_perp = st * rit * pj / l;
+            let mut w_rows = w_perp;
+            let mut w_dot = -(mo.ldot / l) * w_perp
+                + st * (-skew(&mo.frame_omega) * rit) * pj / l
+                + st * rit * pj_dot / l;
+            // Spin row: σ = kᵀ [I, −R_B b̃] v_1, added to the leg-axis (x) component.
+            let spin_row = mo.spin_map.transpose() * pj;
+            let spin_row_dot = mo.spin_map_dot.transpose() * pj + mo.spin_map.transpose() * pj_dot;
+            for c in 0..6 {
+                w_rows[(0, c)] += spin_row[c];
+                w_dot[(0, c)] += spin_row_dot[c];
+            }
+            let mut j1 = SMatrix::<f64, 4, 6>::zeros();
+            let mut j1d = SMatrix::<f64, 4, 6>::zeros();
+            j1.fixed_view_mut::<1, 6>(0, 0)
+                .copy_from(&(geo.unit.transpose() * pj));
+            j1.fixed_view_mut::<3, 6>(1, 0).copy_from(&w_rows);
+            j1d.fixed_view_mut::<1, 6>(0, 0)
+                .copy_from(&(mo.udot.transpose() * pj + geo.unit.transpose() * pj_dot));
+            j1d.fixed_view_mut::<3, 6>(1, 0).copy_from(&w_dot);
+
+            let li = leg_inertia(&self.legs[i], geo.stroke);
+            let om = mo.frame_omega;
+            let mut m2 = Matrix4::zeros();
+            m2[(0, 0)] = li.m2;
+            let mut d2 = Matrix4::zeros();
+            let dio = li.di * om;
+            let d44 = 0.5 * mo.ldot * li.di - skew(&(li.h * mo.ldot)) - skew(&(li.i * om));
+            for r in 0..3 {
+                m2[(0, r + 1)] = li.h[r];
+                m2[(r + 1, 0)] = li.h[r];
+                d2[(0, r + 1)] = -0.5 * dio[r];
+                d2[(r + 1, 0)] = 0.5 * dio[r];
+                for c in 0..3 {
+                    m2[(r + 1, c + 1)] = li.i[(r, c)];
+                    d2[(r + 1, c + 1)] = d44[(r, c)];
+                }
+            }
+            let gw = (rit * g).cross(&li.c);
+            let g2 = Vector4::new(-li.m2 * g.dot(&geo.unit), gw.x, gw.y, gw.z);
+            let j1t = j1.transpose();
+            m += j1t * m2 * j1;
+            d += j1t * (d2 * j1 + m2 * j1d);
+            g6 += j1t * g2;
+        }
+        Ok((m, d, g6))
+    }
+
+    /// Forward dynamics: `ẍ = M_p⁻¹ (C_1ᵀ Jacobᵀ f − D_p ẋ − G_p)` for actuator forces `f`.
+    ///
+    /// # Errors
+    /// [`DynamicsError::EulerSingular`] at θ = ±π/2 where `M_p` is singular, plus those of
+    /// [`Robot::task_space_dynamics`].
+    pub fn forward_dynamics(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        f: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, DynamicsError> {
+        check_finite(f, "forces")?;
+        if x[4].cos().abs() < geometry::EULER_SINGULARITY_TOL {
+            return Err(DynamicsError::EulerSingular { theta: x[4] });
+        }
+        let tsd = self.task_space_dynamics(x, xd)?;
+        let rhs = tsd.generalised_force(f) - tsd.d_p * xd - tsd.g_p;
+        let chol = tsd
+            .m_p
+            .cholesky()
+            .ok_or(DynamicsError::EulerSingular { theta: x[4] })?;
+        let xdd = chol.solve(&rhs);
+        check_finite(&xdd, "acceleration (result)")?;
+        Ok(xdd)
+    }
+
+    /// Potential energy `−Σ m gᵀ r_com` of all 13 bodies, J (zero at the N origin).
+    ///
+    /// # Errors
+    /// As [`Robot::kinematics`].
+    pub fn potential_energy(&self, x: &Vector6<f64>) -> Result<f64, DynamicsError> {
+        Ok(self
+            .bodies(x)?
+            .iter()
+            .map(|b| -b.mass * self.gravity.dot(&b.com))
+            .sum())
+    }
+}

@@ -1,0 +1,511 @@
+use std::path::Path;
+
+use geometry::skew;
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Errors from reading or validating a robot description.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RobotError {
+    /// The file could not be read.
+    #[error("cannot read robot file {path}: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The IO error.
+        source: std::io::Error,
+    },
+    /// The JSON is malformed, has an unknown or missing key, or a value of the wrong type.
+    #[error("robot JSON: {0}")]
+    Parse(#[from] serde_json::Error),
+    /// A list has the wrong number of entries.
+    #[error("{field}: expected {expected} entries, got {got}")]
+    WrongCount {
+        /// Field path, e.g. `base_points`.
+        field: String,
+        /// Expected count.
+        expected: usize,
+        /// Actual count.
+        got: usize,
+    },
+    /// A number is NaN or infinite.
+    #[error("{field}: value {value} is not finite")]
+    NonFinite {
+        /// Field path, e.g. `legs[2].upper.com[1]`.
+        field: String,
+        /// The value.
+        value: f64,
+    },
+    /// A mass or length that must be positive is not.
+    #[error("{field}: must be positive, got {value}")]
+    NotPositive {
+        /// Field path.
+        field: String,
+        /// The value.
+        value: f64,
+    },
+    /// An inertia matrix is not symmetric positive definite.
+    #[error("{field}: inertia must be symmetric positive definite ({reason})")]
+    Inertia {
+        /// Field path.
+        field: String,
+        /// Why it failed.
+        reason: String,
+    },
+    /// Two attachment points coincide.
+    #[error("{field}: points {first} and {second} coincide (distance {distance:e} m)")]
+    DuplicatePoint {
+        /// `base_points` or `platform_points`.
+        field: String,
+        /// 1-based index of the first point.
+        first: usize,
+        /// 1-based index of the second point.
+        second: usize,
+        /// Their distance.
+        distance: f64,
+    },
+}
+
+/// An inertia tensor in a file: either the diagonal `[Ixx, Iyy, Izz]` or a full 3×3 matrix.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum InertiaSpec {
+    /// Principal moments `[Ixx, Iyy, Izz]`, kg·m².
+    Diagonal([f64; 3]),
+    /// Full symmetric matrix, row-major, kg·m².
+    Full([[f64; 3]; 3]),
+}
+
+impl InertiaSpec {
+    fn matrix(&self) -> Matrix3<f64> {
+        match self {
+            InertiaSpec::Diagonal(d) => Matrix3::from_diagonal(&Vector3::from(*d)),
+            InertiaSpec::Full(m) => Matrix3::from_fn(|r, c| m[r][c]),
+        }
+    }
+}
+
+/// The moving platform: mass (kg) and inertia about its centre of gravity in the B frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformSpec {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Inertia about the centre of gravity, B frame, kg·m².
+    pub inertia: InertiaSpec,
+}
+
+/// The lower (fixed) segment of a leg.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentSpec {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of gravity from the base (universal) joint, leg frame, m.
+    pub com: [f64; 3],
+    /// Inertia about its centre of gravity, leg frame, kg·m².
+    pub inertia: InertiaSpec,
+}
+
+/// The upper (sliding) segment of a leg.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UpperSegmentSpec {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of gravity from the segment's own origin `A_i2`, leg frame, m.
+    pub com: [f64; 3],
+    /// Inertia about its centre of gravity, leg frame, kg·m².
+    pub inertia: InertiaSpec,
+    /// Constant length `l_i2` from `A_i2` to the platform joint `B_i`, m.
+    pub length: f64,
+}
+
+/// One leg in a file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegSpec {
+    /// Lower segment (segment 1).
+    pub lower: SegmentSpec,
+    /// Upper segment (segment 2).
+    pub upper: UpperSegmentSpec,
+}
+
+/// A robot file, as written in JSON (see the README for the format).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Optional human-readable name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Base joint centres `a_i` in the N frame, m (six).
+    pub base_points: Vec<[f64; 3]>,
+    /// Platform joint centres `b_i` in the B frame (origin at the platform's centre of
+    /// gravity), m (six).
+    pub platform_points: Vec<[f64; 3]>,
+    /// The moving platform.
+    pub platform: PlatformSpec,
+    /// The six legs.
+    pub legs: Vec<LegSpec>,
+    /// Gravity vector in the N frame, m/s².
+    pub gravity: [f64; 3],
+}
+
+/// A rigid segment of a leg, validated, with derived inertias.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre-of-gravity offset `d` in the leg frame, m.
+    pub com: Vector3<f64>,
+    /// Inertia about the centre of gravity `ᶜI`, leg frame.
+    pub inertia_com: Matrix3<f64>,
+    /// Inertia about the segment's origin by the parallel-axis theorem,
+    /// `I = ᶜI + m d̃ᵀ d̃`.
+    pub inertia_origin: Matrix3<f64>,
+}
+
+impl Segment {
+    fn new(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Self {
+        let d = skew(&com);
+        Self {
+            mass,
+            com,
+            inertia_com,
+            inertia_origin: inertia_com + mass * d.transpose() * d,
+        }
+    }
+}
+
+/// A validated leg.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Leg {
+    /// Lower segment (origin at the base joint `A_i1`).
+    pub lower: Segment,
+    /// Upper segment (origin at `A_i2`, a distance `l_i1` along the leg).
+    pub upper: Segment,
+    /// Constant upper-segment length `l_i2`, m.
+    pub upper_length: f64,
+}
+
+/// How the legs' rotation about their own axes is modelled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegSpin {
+    /// Exact: each leg frame `R_i = Rz(α) Ry(β)` of the universal joint turns with its
+    /// true angular velocity, which has a spin `σ = −sin β · α̇` about the leg axis. The
+    /// model is then an exact multibody model of the 13 bodies.
+    #[default]
+    UniversalJoint,
+    /// The chapter's Eq. 7: the spin is set to zero (`ω_iᵀ s_i = 0`) in the legs'
+    /// angular velocities and their derivatives. An approximation; see `docs/dynamics.md`.
+    Neglected,
+}
+
+/// A validated 6-UPS robot model. Build it with [`Robot::new`], [`Robot::from_json_str`]
+/// or [`Robot::from_file`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    pub(crate) spec: RobotSpec,
+    pub(crate) base: [Vector3<f64>; 6],
+    pub(crate) platform_points: [Vector3<f64>; 6],
+    pub(crate) platform_mass: f64,
+    pub(crate) platform_inertia: Matrix3<f64>,
+    pub(crate) legs: [Leg; 6],
+    pub(crate) gravity: Vector3<f64>,
+    pub(crate) leg_spin: LegSpin,
+}
+
+fn check_finite(field: &str, values: &[f64]) -> Result<(), RobotError> {
+    for (k, &v) in values.iter().enumerate() {
+        if !v.is_finite() {
+            let field = if values.len() > 1 {
+                format!("{field}[{k}]")
+            } else {
+                field.to_string()
+            };
+            return Err(RobotError::NonFinite { field, value: v });
+        }
+    }
+    Ok(())
+}
+
+fn check_positive(field: &str, v: f64) -> Result<(), RobotError> {
+    check_finite(field, &[v])?;
+    if v <= 0.0 {
+        return Err(RobotError::NotPositive {
+            field: field.to_string(),
+            value: v,
+        });
+    }
+    Ok(())
+}
+
+fn check_inertia(field: &str, spec: &InertiaSpec) -> Result<Matrix3<f64>, RobotError> {
+    let m = spec.matrix();
+    check_finite(field, m.as_slice())?;
+    let scale = m.abs().max();
+    // Relative asymmetry above 1e-9 is a typo, not round-off of a printed value.
+    if (m - m.transpose()).abs().max() > 1e-9 * scale.max(f64::MIN_POSITIVE) {
+        return Err(RobotError::Inertia {
+            field: field.to_string(),
+            reason: "not symmetric".into(),
+        });
+    }
+    let min_eig = m.symmetric_eigenvalues().min();
+    if !(min_eig > 0.0) {
+        return Err(RobotError::Inertia {
+            field: field.to_string(),
+            reason: format!("smallest eigenvalue {min_eig:e} is not positive"),
+        });
+    }
+    Ok(m)
+}
+
+fn points(field: &str, pts: &[[f64; 3]]) -> Result<[Vector3<f64>; 6], RobotError> {
+    if pts.len() != 6 {
+        return Err(RobotError::WrongCount {
+            field: field.into(),
+            expected: 6,
+            got: pts.len(),
+        });
+    }
+    let mut out = [Vector3::zeros(); 6];
+    for (i, p) in pts.iter().enumerate() {
+        check_finite(&format!("{field}[{i}]"), p)?;
+        out[i] = Vector3::from(*p);
+    }
+    for i in 0..6 {
+        for j in i + 1..6 {
+            let distance = (out[i] - out[j]).norm();
+            // Joint centres closer than 1 µm are the same joint for any real machine.
+            if distance < 1e-6 {
+                return Err(RobotError::DuplicatePoint {
+                    field: field.into(),
+                    first: i + 1,
+                    second: j + 1,
+                    distance,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+impl Robot {
+    /// Validate a robot description: finite numbers, positive masses and lengths,
+    /// symmetric positive definite inertias, six distinct base and platform points.
+    ///
+    /// # Errors
+    /// A [`RobotError`] naming the field and the problem.
+    pub fn new(spec: RobotSpec) -> Result<Self, RobotError> {
+        let base = points("base_points", &spec.base_points)?;
+        let platform_points = points("platform_points", &spec.platform_points)?;
+        check_positive("platform.mass", spec.platform.mass)?;
+        let platform_inertia = check_inertia("platform.inertia", &spec.platform.inertia)?;
+        if spec.legs.len() != 6 {
+            return Err(RobotError::WrongCount {
+                field: "legs".into(),
+                expected: 6,
+                got: spec.legs.len(),
+            });
+        }
+        let mut legs = Vec::with_capacity(6);
+        for (i, leg) in spec.legs.iter().enumerate() {
+            let f = |s: &str| format!("legs[{i}].{s}");
+            check_positive(&f("lower.mass"), leg.lower.mass)?;
+            check_finite(&f("lower.com"), &leg.lower.com)?;
+            let il = check_inertia(&f("lower.inertia"), &leg.lower.inertia)?;
+            check_positive(&f("upper.mass"), leg.upper.mass)?;
+            check_finite(&f("upper.com"), &leg.upper.com)?;
+            let iu = check_inertia(&f("upper.inertia"), &leg.upper.inertia)?;
+            check_positive(&f("upper.length"), leg.upper.length)?;
+            legs.push(Leg {
+                lower: Segment::new(leg.lower.mass, Vector3::from(leg.lower.com), il),
+                upper: Segment::new(leg.upper.mass, Vector3::from(leg.upper.com), iu),
+                upper_length: leg.upper.length,
+            });
+        }
+        check_finite("gravity", &spec.gravity)?;
+        let legs: [Leg; 6] = legs.try_into().expect("six legs checked above");
+        Ok(Self {
+            base,
+            platform_points,
+            platform_mass: spec.platform.mass,
+            platform_inertia,
+            legs,
+            gravity: Vector3::from(spec.gravity),
+            leg_spin: LegSpin::default(),
+            spec,
+        })
+    }
+
+    /// Parse and validate a robot from JSON text.
+    ///
+    /// # Errors
+    /// [`RobotError::Parse`] for malformed JSON or unknown/missing keys, else as [`Robot::new`].
+    pub fn from_json_str(json: &str) -> Result<Self, RobotError> {
+        Self::new(serde_json::from_str(json)?)
+    }
+
+    /// Read, parse and validate a robot file.
+    ///
+    /// # Errors
+    /// [`RobotError::Io`] if the file cannot be read, else as [`Robot::from_json_str`].
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, RobotError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_json_str(&text)
+    }
+
+    /// The description this robot was built from.
+    pub fn spec(&self) -> &RobotSpec {
+        &self.spec
+    }
+
+    /// Base joint centres `a_i`, N frame.
+    pub fn base_points(&self) -> &[Vector3<f64>; 6] {
+        &self.base
+    }
+
+    /// Platform joint centres `b_i`, B frame.
+    pub fn platform_points(&self) -> &[Vector3<f64>; 6] {
+        &self.platform_points
+    }
+
+    /// Platform mass, kg.
+    pub fn platform_mass(&self) -> f64 {
+        self.platform_mass
+    }
+
+    /// Platform inertia about its centre of gravity, B frame.
+    pub fn platform_inertia(&self) -> &Matrix3<f64> {
+        &self.platform_inertia
+    }
+
+    /// The legs.
+    pub fn legs(&self) -> &[Leg; 6] {
+        &self.legs
+    }
+
+    /// How leg spin is modelled.
+    pub fn leg_spin(&self) -> LegSpin {
+        self.leg_spin
+    }
+
+    /// The same robot with another leg-spin model (for comparing with the chapter's
+    /// Eq. 7 approximation).
+    pub fn with_leg_spin(mut self, leg_spin: LegSpin) -> Self {
+        self.leg_spin = leg_spin;
+        self
+    }
+
+    /// Gravity, N frame.
+    pub fn gravity(&self) -> &Vector3<f64> {
+        &self.gravity
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PRINTED: &str = include_str!("../../../data/robots/chapter-as-printed.json");
+
+    fn spec() -> RobotSpec {
+        serde_json::from_str(PRINTED).unwrap()
+    }
+
+    #[test]
+    fn printed_robot_loads_with_parallel_axis_inertias() {
+        let r = Robot::from_json_str(PRINTED).unwrap();
+        assert_eq!(r.platform_mass(), 32.0);
+        assert_eq!(r.gravity(), &Vector3::new(0.0, 0.0, -9.81));
+        // I = cI + m (|d|² 1 − d dᵀ): Ixx = 0.001 + 2·(0.001² + 0.001²).
+        let i = &r.legs()[0].lower.inertia_origin;
+        assert!((i[(0, 0)] - (0.001 + 2.0 * 2e-6)).abs() < 1e-15);
+        assert!((i[(0, 1)] - (-2.0 * 0.05 * 0.001)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn each_validation_rule_names_its_field() {
+        let cases: Vec<(Box<dyn Fn(&mut RobotSpec)>, &str)> = vec![
+            (Box::new(|s| s.platform.mass = 0.0), "platform.mass"),
+            (
+                Box::new(|s| s.legs[3].upper.mass = -1.0),
+                "legs[3].upper.mass",
+            ),
+            (
+                Box::new(|s| s.legs[2].lower.com[1] = f64::NAN),
+                "legs[2].lower.com[1]",
+            ),
+            (
+                Box::new(|s| s.base_points[4][2] = f64::INFINITY),
+                "base_points[4][2]",
+            ),
+            (
+                Box::new(|s| s.platform_points[5] = s.platform_points[0]),
+                "platform_points: points 1 and 6",
+            ),
+            (
+                Box::new(|s| {
+                    s.base_points.pop();
+                }),
+                "base_points: expected 6",
+            ),
+            (
+                Box::new(|s| {
+                    s.legs.pop();
+                }),
+                "legs: expected 6",
+            ),
+            (
+                Box::new(|s| s.legs[0].upper.length = 0.0),
+                "legs[0].upper.length",
+            ),
+            (
+                Box::new(|s| s.platform.inertia = InertiaSpec::Diagonal([2.0, -1.0, 4.0])),
+                "platform.inertia",
+            ),
+            (
+                Box::new(|s| {
+                    s.legs[1].lower.inertia =
+                        InertiaSpec::Full([[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+                }),
+                "legs[1].lower.inertia: inertia must be symmetric positive definite (not symmetric)",
+            ),
+            (Box::new(|s| s.gravity[0] = f64::NAN), "gravity[0]"),
+        ];
+        for (mutate, expected) in cases {
+            let mut s = spec();
+            mutate(&mut s);
+            let err = Robot::new(s).expect_err(expected).to_string();
+            assert!(
+                err.contains(expected),
+                "error `{err}` should mention `{expected}`"
+            );
+        }
+    }
+
+    #[test]
+    fn unknown_and_missing_keys_are_rejected() {
+        let with_typo = PRINTED.replacen("\"gravity\"", "\"gravty\"", 1);
+        let err = Robot::from_json_str(&with_typo).unwrap_err().to_string();
+        assert!(err.contains("gravty"), "{err}");
+        let v: serde_json::Value = serde_json::from_str(PRINTED).unwrap();
+        let mut obj = v.as_object().unwrap().clone();
+        obj.remove("platform");
+        let err = Robot::from_json_str(&serde_json::to_string(&obj).unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("missing field `platform`"), "{err}");
+        let err = Robot::from_file("/nonexistent/robot.json")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("/nonexistent/robot.json"), "{err}");
+    }
+}
