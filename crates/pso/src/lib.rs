@@ -1,1 +1,72 @@
-//! pso (placeholder, being built).
+//! A generic, deterministic particle swarm optimiser (PSO).
+//!
+//! It implements the velocity and position updates of the chapter's
+//! **Eqs. 32–33** ([`Variant::Chapter`]):
+//!
+//! ```text
+//! v_pj ← v_pj + c1 r1 (pbest_pj − x_pj) + c2 r2 (gbest_j − x_pj)     (32)
+//! x_pj ← x_pj + v_pj                                                 (33)
+//! ```
+//!
+//! with `c1 = c2 = 1.5`, no inertia, `|v_pj| ≤ 0.8`, 40 particles and at
+//! most 350 iterations ([`Settings::default`]), plus SPSO-2011-style variants,
+//! an lbest ring topology, reflecting bounds and several stopping rules.
+//!
+//! The crate knows nothing about robots, splines or trajectories: it minimises
+//! any [`Objective`] over a box ([`Bounds`]) in `R^d`.
+//!
+//! * **Deterministic:** for a given [`Settings::seed`] results are
+//!   bit-identical between runs, between [`Solver::run`] (parallel, rayon) and
+//!   [`Solver::run_sequential`], and whatever the number of rayon threads:
+//!   random numbers are drawn on the calling thread in a fixed order, costs
+//!   are evaluated (possibly in parallel) into a buffer, and bests are updated
+//!   afterwards in particle order.
+//! * **Robust:** NaN and infinite costs count as `+∞` (worst), so the best
+//!   reported is never NaN; an objective error aborts the run as
+//!   [`PsoError::Objective`]; invalid settings are rejected before any
+//!   evaluation.
+//! * Every evaluated point lies inside the bounds.
+//!
+//! See `docs/pso.md` in the repository for the equations of every variant,
+//! the random-number order and a comparison with argmin.
+//!
+//! # Example
+//!
+//! ```
+//! use pso::{Bounds, Settings, Solver, StopReason, Stall};
+//!
+//! // 5-D sphere, minimum 0 at the origin.
+//! let sphere = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>();
+//! let bounds = Bounds::uniform(5, -5.12, 5.12)?;
+//! let settings = Settings {
+//!     seed: 7,
+//!     stall: Some(Stall { iterations: 50, tolerance: 1e-9 }),
+//!     ..Settings::default() // the chapter: 40 particles, 350 iterations, Eqs. 32–33
+//! };
+//! let result = Solver::new(&settings, &bounds)
+//!     .initial_guess(vec![1.0; 5]) // e.g. a straight-line path in the planner
+//!     .run(&sphere)?;
+//! assert!(result.best_cost < 1.0); // never worse than the guess (cost 5)
+//! assert!(bounds.contains(&result.best_position));
+//! assert!(matches!(result.stop_reason, StopReason::MaxIterations | StopReason::Stall));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod bounds;
+mod error;
+mod objective;
+mod observe;
+mod settings;
+mod solver;
+
+pub use bounds::{BoundHandling, Bounds};
+pub use error::PsoError;
+pub use objective::{Objective, TryFn};
+pub use observe::{
+    Control, ControlFn, HistoryEntry, IterationInfo, NoObserver, Observer, PsoResult, StopReason,
+};
+pub use settings::{
+    InitialVelocity, RandomDistribution, SPSO2011_ACCELERATION, SPSO2011_INERTIA, Settings, Stall,
+    Topology, Variant, VelocityClamp,
+};
+pub use solver::{Solver, minimize};
