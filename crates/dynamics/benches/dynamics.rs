@@ -1,5 +1,8 @@
 //! Criterion benches of the dynamics hot paths on seeded random states of the chapter's
 //! robot (as printed): one inverse-dynamics call, and `M_p`/`D_p`/`G_p` assembly.
+// `criterion_group!` expands to an undocumented `pub fn benches()`.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -1,4 +1,4 @@
-use geometry::{c_l, c_l_dot, rotation_zyx, universal_joint_frame};
+use geometry::{c_l, c_l_dot, rotation_zyx, universal_joint_frame_matrix};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::{DynamicsError, LegSpin, Robot};
@@ -201,8 +201,8 @@ impl Robot {
             let rb = rotation * self.platform_points[i];
             let vector = p + rb - self.base[i];
             let length = vector.norm();
-            let (frame, _, _) =
-                universal_joint_frame(&vector).map_err(|e| DynamicsError::LegFrame {
+            let frame =
+                universal_joint_frame_matrix(&vector).map_err(|e| DynamicsError::LegFrame {
                     leg: i + 1,
                     reason: e.to_string(),
                 })?;

@@ -433,7 +433,8 @@ mod tests {
 
     #[test]
     fn each_validation_rule_names_its_field() {
-        let cases: Vec<(Box<dyn Fn(&mut RobotSpec)>, &str)> = vec![
+        type Mutation = Box<dyn Fn(&mut RobotSpec)>;
+        let cases: Vec<(Mutation, &str)> = vec![
             (Box::new(|s| s.platform.mass = 0.0), "platform.mass"),
             (
                 Box::new(|s| s.legs[3].upper.mass = -1.0),

@@ -139,6 +139,21 @@ pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
 pub fn universal_joint_frame(
     direction: &Vector3<f64>,
 ) -> Result<(Matrix3<f64>, f64, f64), GeometryError> {
+    let r = universal_joint_frame_matrix(direction)?;
+    // r = [[cα cβ, −sα, cα sβ], [sα cβ, cα, sα sβ], [−sβ, 0, cβ]]
+    let alpha = (-r[(0, 1)]).atan2(r[(1, 1)]);
+    let beta = (-r[(2, 0)]).atan2(r[(2, 2)]);
+    Ok((r, alpha, beta))
+}
+
+/// [`universal_joint_frame`] without the angles, and without trigonometry:
+/// with `h = √(u_x² + u_y²)`, `cos α = u_x/h`, `sin α = u_y/h`, `cos β = h`, `sin β = −u_z`.
+///
+/// # Errors
+/// As [`universal_joint_frame`].
+pub fn universal_joint_frame_matrix(
+    direction: &Vector3<f64>,
+) -> Result<Matrix3<f64>, GeometryError> {
     let n = direction.norm();
     if !(n.is_finite() && n > 0.0) {
         return Err(GeometryError::DegenerateDirection {
@@ -152,13 +167,15 @@ pub fn universal_joint_frame(
             direction: [u.x, u.y, u.z],
         });
     }
-    let alpha = u.y.atan2(u.x);
-    let beta = (-u.z).atan2(horiz);
-    let (sa, ca) = alpha.sin_cos();
-    let (sb, cb) = beta.sin_cos();
-    // Rz(α) Ry(β)
-    let r = Matrix3::new(ca * cb, -sa, ca * sb, sa * cb, ca, sa * sb, -sb, 0.0, cb);
-    Ok((r, alpha, beta))
+    Ok(leg_frame_from_unit(&u, horiz))
+}
+
+/// `Rz(α) Ry(β)` from the unit leg direction and its horizontal length.
+#[inline]
+fn leg_frame_from_unit(u: &Vector3<f64>, horiz: f64) -> Matrix3<f64> {
+    let (ca, sa) = (u.x / horiz, u.y / horiz);
+    let (cb, sb) = (horiz, -u.z);
+    Matrix3::new(ca * cb, -sa, ca * sb, sa * cb, ca, sa * sb, -sb, 0.0, cb)
 }
 
 #[cfg(test)]
@@ -239,6 +256,7 @@ mod tests {
             let (r, a, b) = universal_joint_frame(&d).unwrap();
             prop_assert!((r * Vector3::x() - d.normalize()).norm() < 1e-12);
             prop_assert!((r - rz(a) * ry(b)).norm() < 1e-14);
+            prop_assert!((universal_joint_frame_matrix(&d).unwrap() - r).norm() == 0.0);
             prop_assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-14);
         }
     }

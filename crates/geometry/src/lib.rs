@@ -25,7 +25,7 @@ mod pose;
 
 pub use frames::{
     EULER_SINGULARITY_TOL, GeometryError, c_l, c_l_dot, c_l_inverse, rotation_zyx, skew,
-    universal_joint_frame, vee,
+    universal_joint_frame, universal_joint_frame_matrix, vee,
 };
 pub use nalgebra;
 pub use pose::Pose;

@@ -1,1 +1,52 @@
-//! planner (placeholder, being built).
+//! Singularity-free, dynamics-aware trajectory planning for Stewart–Gough platforms
+//! (the chapter's Section 3).
+//!
+//! - [`Task`]: the task file (start and goal poses, travel time fixed or free, control
+//!   points, orientation constant or varied, cost, limits of Eqs. 22–25, penalties of
+//!   Eq. 31, resolution, optimiser settings, seed).
+//! - [`Problem`]: decision vector ↔ rest-to-rest B-spline path (Eqs. 26–30), inverse
+//!   dynamics at Simpson nodes (Eq. 13), costs (Eqs. 18–20, 36) and penalties (Eq. 31).
+//! - [`plan()`]: particle swarm optimisation (Eqs. 32–33) of the problem, then a dense
+//!   post-check ([`DenseCheck`]) of every limit and of `det(Jacob)`.
+//! - [`trajectory`]: the trajectory CSV format shared with `stewart inverse-dynamics`.
+//!
+//! The `stewart` binary is the command-line front end; only it reads and writes files
+//! (besides [`Task::from_file`] and the robot loader).
+
+mod atomic;
+mod check;
+mod plan;
+mod problem;
+mod task;
+pub mod trajectory;
+
+pub use atomic::write_atomic;
+pub use check::{DenseCheck, Extreme, Margins, NEAR_ZERO_DET_FRACTION, check, sample};
+pub use plan::{CostReport, OptimizerReport, Plan, Progress, Summary, plan};
+pub use problem::{Evaluation, Problem, SINGULAR_NODE_PENALTY, ViolationCounts};
+pub use task::{
+    CostSpec, EnergyDefinition, LengthMeasure, Limits, Orientation, PenaltySpec, PenaltyStyle,
+    Resolution, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
+};
+
+/// Errors of planning.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// The task is invalid (names the field).
+    #[error(transparent)]
+    Task(#[from] TaskError),
+}
+
+/// Load a task file and its robot, and build the problem.
+///
+/// # Errors
+/// [`PlanError`] naming the field and the problem.
+pub fn load(task_path: impl AsRef<std::path::Path>) -> Result<Problem, PlanError> {
+    let task = Task::from_file(task_path)?;
+    let robot = dynamics::Robot::from_file(&task.robot).map_err(|source| TaskError::Robot {
+        path: task.robot.display().to_string(),
+        source,
+    })?;
+    Problem::new(task, robot)
+}

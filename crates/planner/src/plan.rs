@@ -1,0 +1,211 @@
+//! Running the optimiser on a problem and reporting the result.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::check::{DenseCheck, check, sample};
+use crate::problem::{Evaluation, Problem};
+use crate::task::{CostSpec, EnergyDefinition};
+use crate::trajectory::EvaluatedRow;
+
+/// A finished plan: the optimiser's result, the best path's evaluation, the dense check
+/// and the sampled trajectory.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The best decision vector (free control points, then `t_f` if free).
+    pub decision: Vec<f64>,
+    /// Its evaluation at the Simpson nodes.
+    pub evaluation: Evaluation,
+    /// The dense post-check.
+    pub check: DenseCheck,
+    /// The densely sampled trajectory with inverse dynamics.
+    pub rows: Vec<EvaluatedRow>,
+    /// Optimiser statistics.
+    pub optimizer: OptimizerReport,
+    /// Best pseudo-cost per iteration (iteration 0 = initial swarm).
+    pub history: Vec<f64>,
+    /// All `n + 3` control points of the path.
+    pub control_points: Vec<Vec<f64>>,
+}
+
+/// Optimiser statistics for the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OptimizerReport {
+    /// Objective evaluations.
+    pub evaluations: u64,
+    /// Iterations after the initial swarm.
+    pub iterations: usize,
+    /// Which rule stopped the run.
+    pub stop_reason: pso::StopReason,
+    /// Wall time of the optimisation and check, s (the only non-deterministic field).
+    pub wall_time_s: f64,
+}
+
+/// Progress of a plan, for a progress bar.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    /// Iteration (0 = initial swarm).
+    pub iteration: usize,
+    /// Maximum iterations.
+    pub max_iterations: usize,
+    /// Best pseudo-cost so far.
+    pub best: f64,
+    /// Whether the best path so far has no penalty at the Simpson nodes.
+    pub feasible: bool,
+    /// Evaluations so far.
+    pub evaluations: u64,
+}
+
+/// Optimise the problem with its task's settings and seed; `progress` is called once per
+/// iteration.
+///
+/// # Errors
+/// [`pso::PsoError`] for invalid optimiser settings (already validated with the task, so
+/// in practice unreachable).
+pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Plan, pso::PsoError> {
+    let start = Instant::now();
+    let mut settings = problem.task().optimizer.clone();
+    settings.seed = problem.task().seed;
+    settings.record_history = true;
+    let max_iterations = settings.max_iterations;
+    let guess = problem.straight_line_guess();
+    let mut solver = pso::Solver::new(&settings, problem.bounds())
+        .initial_guess(guess)
+        .observer(|info: &pso::IterationInfo<'_>| {
+            let feasible = problem.evaluate(info.best_position).violations.is_clean();
+            progress(&Progress {
+                iteration: info.iteration,
+                max_iterations,
+                best: info.best_cost,
+                feasible,
+                evaluations: info.evaluations,
+            })
+        });
+    let result = solver.run(problem)?;
+    let evaluation = problem.evaluate(&result.best_position);
+    let (rows, failed) = sample(
+        problem,
+        &result.best_position,
+        problem.task().resolution.check_samples,
+    );
+    let check = check(problem, &rows, failed);
+    let spline = problem.spline(&result.best_position);
+    let dim = problem.dim();
+    let control_points = (-1..=(spline.n_segments() as isize + 1))
+        .map(|k| {
+            let c = spline.control_point(k).expect("index in range");
+            let (x, _, _) = problem.task_state(c, &vec![0.0; dim], &vec![0.0; dim]);
+            x.iter().copied().collect()
+        })
+        .collect();
+    Ok(Plan {
+        decision: result.best_position.clone(),
+        evaluation,
+        check,
+        rows,
+        optimizer: OptimizerReport {
+            evaluations: result.evaluations,
+            iterations: result.iterations,
+            stop_reason: result.stop_reason,
+            wall_time_s: start.elapsed().as_secs_f64(),
+        },
+        history: result
+            .history
+            .unwrap_or_default()
+            .iter()
+            .map(|h| h.best_cost)
+            .collect(),
+        control_points,
+    })
+}
+
+/// The cost part of the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CostReport {
+    /// `force`, `time`, `energy` or `mixed`.
+    pub kind: String,
+    /// The cost proper.
+    pub value: f64,
+    /// Penalty at the Simpson nodes (0 for a path feasible there).
+    pub penalty: f64,
+    /// `value + penalty`, what was minimised.
+    pub pseudo_cost: f64,
+    /// `∫ Σ|f_i| dt`, N·s.
+    pub force_integral_ns: f64,
+    /// `∫ Σ|f_i l̇_i| dt`, J.
+    pub actuator_energy_j: f64,
+    /// `∫ fᵀ l̇ dt`, J (equals the potential-energy change for rest-to-rest paths).
+    pub literal_energy_j: f64,
+    /// Energy definition used by the energy and mixed costs.
+    pub energy_definition: EnergyDefinition,
+    /// `μ` of the mixed cost.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mu: Option<f64>,
+    /// `λ` of the mixed cost, J/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lambda: Option<f64>,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Crate version that made the plan.
+    pub version: String,
+    /// Optimiser seed.
+    pub seed: u64,
+    /// Whether the dense post-check found the trajectory within every limit and
+    /// singularity-free.
+    pub feasible: bool,
+    /// What the dense check found violated.
+    pub violations: Vec<String>,
+    /// Cost and its terms.
+    pub cost: CostReport,
+    /// Travel time, s.
+    pub t_f: f64,
+    /// The dense post-check: worst values and margins.
+    pub check: DenseCheck,
+    /// Violations at the Simpson nodes the optimiser saw.
+    pub node_violations: crate::ViolationCounts,
+    /// Optimiser statistics.
+    pub optimizer: OptimizerReport,
+    /// All `n + 3` control points `[px, py, pz, ψ, θ, φ]`.
+    pub control_points: Vec<Vec<f64>>,
+}
+
+impl Plan {
+    /// The summary written to `summary.json`.
+    pub fn summary(&self, problem: &Problem) -> Summary {
+        let task = problem.task();
+        let (kind, mu, lambda) = match task.cost {
+            CostSpec::Force => ("force", None, None),
+            CostSpec::Time => ("time", None, None),
+            CostSpec::Energy => ("energy", None, None),
+            CostSpec::Mixed { mu, .. } => ("mixed", Some(mu), Some(problem.lambda())),
+        };
+        let e = &self.evaluation;
+        Summary {
+            version: env!("CARGO_PKG_VERSION").into(),
+            seed: task.seed,
+            feasible: self.check.feasible,
+            violations: self.check.violations.clone(),
+            cost: CostReport {
+                kind: kind.into(),
+                value: e.cost,
+                penalty: e.penalty,
+                pseudo_cost: e.pseudo_cost,
+                force_integral_ns: e.force_integral,
+                actuator_energy_j: e.actuator_energy,
+                literal_energy_j: e.literal_energy,
+                energy_definition: task.energy,
+                mu,
+                lambda,
+            },
+            t_f: e.travel_time,
+            check: self.check.clone(),
+            node_violations: e.violations,
+            optimizer: self.optimizer.clone(),
+            control_points: self.control_points.clone(),
+        }
+    }
+}

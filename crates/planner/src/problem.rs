@@ -1,0 +1,472 @@
+//! The planning problem of Section 3: decision vector ↔ B-spline path, pseudo-cost
+//! (Eq. 31) with Simpson integration per segment, and penalties.
+
+use dynamics::nalgebra::Vector6;
+use dynamics::{LegGeometry, Robot};
+use serde::Serialize;
+use spline::{GridSamples, RestToRestSpline, SampleGrid};
+
+use crate::PlanError;
+use crate::task::{
+    CostSpec, EnergyDefinition, LengthMeasure, Orientation, PenaltyStyle, Task, TimeSpec, invalid,
+};
+
+/// Penalty added per Simpson node at which the inverse dynamics fails (singular `Jacob`,
+/// vertical leg): larger than any feasible cost of the chapter's problems by orders of
+/// magnitude, so a path through a singularity never wins.
+pub const SINGULAR_NODE_PENALTY: f64 = 1e9;
+
+/// Counts of violated (segment, leg) pairs per constraint, and of bad nodes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct ViolationCounts {
+    /// Leg (or stroke) shorter than `l_min`.
+    pub l_min: usize,
+    /// Leg (or stroke) longer than `l_max`.
+    pub l_max: usize,
+    /// `|l̇| > l̇_max`.
+    pub ldot_max: usize,
+    /// `|l̈| > l̈_max`.
+    pub lddot_max: usize,
+    /// `|f| > f_max`.
+    pub f_max: usize,
+    /// Nodes where the inverse dynamics failed (singular).
+    pub singular_nodes: usize,
+    /// Nodes where `det(Jacob)` has the opposite sign to the start's.
+    pub det_sign_flips: usize,
+}
+
+impl ViolationCounts {
+    /// No violation at all.
+    pub fn is_clean(&self) -> bool {
+        *self == ViolationCounts::default()
+    }
+}
+
+/// The pseudo-cost of one decision vector and its parts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// Pseudo-cost `G` = cost + penalty (what the optimiser minimises).
+    pub pseudo_cost: f64,
+    /// The cost proper (force integral, time, energy or mixed).
+    pub cost: f64,
+    /// Sum of penalties.
+    pub penalty: f64,
+    /// `∫ Σ|f_i| dt`, N·s.
+    pub force_integral: f64,
+    /// `∫ Σ|f_i l̇_i| dt`, J.
+    pub actuator_energy: f64,
+    /// `∫ fᵀ l̇ dt`, J.
+    pub literal_energy: f64,
+    /// `t_f − t_0`, s.
+    pub travel_time: f64,
+    /// Violations at the Simpson nodes.
+    pub violations: ViolationCounts,
+}
+
+/// A validated planning problem: robot, task, search box and integration grid.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    robot: Robot,
+    task: Task,
+    dim: usize,
+    n_segments: usize,
+    grid: SampleGrid,
+    start: Vec<f64>,
+    goal: Vec<f64>,
+    bounds: pso::Bounds,
+    free_len: usize,
+    lambda: f64,
+    det_sign: f64,
+}
+
+/// Worst values of the limited quantities over a set of samples (per leg).
+#[derive(Debug, Clone, Copy)]
+struct LegExtremes {
+    min_len: f64,
+    max_len: f64,
+    max_ldot: f64,
+    max_lddot: f64,
+    max_f: f64,
+}
+
+impl LegExtremes {
+    const EMPTY: LegExtremes = LegExtremes {
+        min_len: f64::INFINITY,
+        max_len: f64::NEG_INFINITY,
+        max_ldot: 0.0,
+        max_lddot: 0.0,
+        max_f: 0.0,
+    };
+}
+
+fn measured_length(m: LengthMeasure, leg: &LegGeometry) -> f64 {
+    match m {
+        LengthMeasure::Leg => leg.length,
+        LengthMeasure::Stroke => leg.stroke,
+    }
+}
+
+impl Problem {
+    /// Build the problem, checking that the ends are feasible: within the length limits,
+    /// not singular, and with static forces within `f_max` (a rest-to-rest path starts and
+    /// ends at rest, so these are the forces there).
+    ///
+    /// # Errors
+    /// [`PlanError::Task`] naming the field (`start`, `goal`, `limits...`).
+    pub fn new(task: Task, robot: Robot) -> Result<Self, PlanError> {
+        task.validate()?;
+        let lim = task.limits;
+        let x0 = Vector6::from(task.start);
+        let xf = Vector6::from(task.goal);
+        let mut dets = [0.0; 2];
+        let mut statics = [Vector6::zeros(); 2];
+        let mut lengths = [Vector6::zeros(); 2];
+        for (k, (name, x)) in [("start", &x0), ("goal", &xf)].into_iter().enumerate() {
+            let kin = robot
+                .kinematics(x)
+                .map_err(|e| invalid(name, format!("pose is not reachable: {e}")))?;
+            for (i, leg) in kin.legs.iter().enumerate() {
+                let l = measured_length(lim.length_applies_to, leg);
+                if l < lim.l_min || l > lim.l_max {
+                    return Err(invalid(
+                        name,
+                        format!(
+                            "leg {} {} is {l:.4} m, outside [l_min, l_max] = [{}, {}] m",
+                            i + 1,
+                            match lim.length_applies_to {
+                                LengthMeasure::Leg => "length",
+                                LengthMeasure::Stroke => "stroke",
+                            },
+                            lim.l_min,
+                            lim.l_max
+                        ),
+                    )
+                    .into());
+                }
+            }
+            let id = robot
+                .inverse_dynamics(x, &Vector6::zeros(), &Vector6::zeros())
+                .map_err(|e| invalid(name, format!("pose is singular: {e}")))?;
+            if let Some(i) = (0..6).find(|&i| id.forces[i].abs() > lim.f_max) {
+                return Err(invalid(
+                    "limits.f_max",
+                    format!(
+                        "impossible at the {name}: holding it at rest needs |f_{}| = {:.1} N > f_max = {} N",
+                        i + 1,
+                        id.forces[i].abs(),
+                        lim.f_max
+                    ),
+                )
+                .into());
+            }
+            dets[k] = id.det_jacobian;
+            statics[k] = id.forces;
+            lengths[k] = id.lengths;
+        }
+        if dets[0].signum() != dets[1].signum() {
+            return Err(invalid(
+                "goal",
+                format!(
+                    "det(Jacob) is {:e} at the start and {:e} at the goal: the two poses lie in different \
+                     singularity-free regions, so every path between them crosses a singularity",
+                    dets[0], dets[1]
+                ),
+            )
+            .into());
+        }
+        let dim = match task.orientation {
+            Orientation::Constant => 3,
+            Orientation::Varied => 6,
+        };
+        let n_segments = task.control_points - 3;
+        let n_free = task.control_points - 6;
+        let free_len = n_free * dim;
+        let grid = SampleGrid::simpson(n_segments, task.resolution.simpson_intervals)
+            .map_err(|e| invalid("resolution.simpson_intervals", e.to_string()))?;
+        let mut lower = Vec::with_capacity(free_len + 1);
+        let mut upper = Vec::with_capacity(free_len + 1);
+        for _ in 0..n_free {
+            for c in 0..dim {
+                let margin = if c < 3 {
+                    task.search.position_margin
+                } else {
+                    task.search.angle_margin
+                };
+                let lo = task.start[c].min(task.goal[c]) - margin;
+                let hi = task.start[c].max(task.goal[c]) + margin;
+                // A zero-width box (margin 0, equal coordinate) is widened by a hair so the
+                // optimiser has a valid range; the coordinate stays put in effect.
+                let hi = if hi > lo { hi } else { lo + 1e-9 };
+                lower.push(lo);
+                upper.push(hi);
+            }
+        }
+        if let TimeSpec::Free { min, max } = task.time {
+            lower.push(min);
+            upper.push(max);
+        }
+        if lower.is_empty() {
+            return Err(invalid(
+                "control_points",
+                "nothing to optimise: 6 control points with a fixed time leave no free variable; use 7 or more",
+            )
+            .into());
+        }
+        let bounds =
+            pso::Bounds::new(lower, upper).map_err(|e| invalid("search", e.to_string()))?;
+        let lambda = match task.cost {
+            CostSpec::Mixed {
+                lambda: Some(l), ..
+            } => l,
+            _ => {
+                // E_ref: static estimate of the work to move every leg by its length change
+                // against its mean holding force; T_ref: middle of the allowed travel time.
+                let e_ref: f64 = (0..6)
+                    .map(|i| {
+                        0.5 * (statics[0][i].abs() + statics[1][i].abs())
+                            * (lengths[1][i] - lengths[0][i]).abs()
+                    })
+                    .sum();
+                let t_ref = match task.time {
+                    TimeSpec::Fixed(t) => t,
+                    TimeSpec::Free { min, max } => 0.5 * (min + max),
+                };
+                if e_ref > 0.0 { e_ref / t_ref } else { 1.0 }
+            }
+        };
+        let pick = |p: &[f64; 6]| p[..dim].to_vec();
+        Ok(Problem {
+            start: pick(&task.start),
+            goal: pick(&task.goal),
+            det_sign: dets[0].signum(),
+            robot,
+            task,
+            dim,
+            n_segments,
+            grid,
+            bounds,
+            free_len,
+            lambda,
+        })
+    }
+
+    /// The task.
+    pub fn task(&self) -> &Task {
+        &self.task
+    }
+
+    /// Dimension of the path: 3 (constant orientation) or 6 (varied).
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The decision box (free control points, then `t_f` if the time is free).
+    pub fn bounds(&self) -> &pso::Bounds {
+        &self.bounds
+    }
+
+    /// The mixed cost's `λ` (J/s) in use.
+    pub fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
+    /// Travel time encoded by a decision vector.
+    pub fn travel_time(&self, decision: &[f64]) -> f64 {
+        match self.task.time {
+            TimeSpec::Fixed(t) => t,
+            TimeSpec::Free { .. } => decision[self.free_len],
+        }
+    }
+
+    /// The straight-line path (free points evenly on the start–goal segment) at the
+    /// middle of the allowed time, clamped into the box: a natural initial guess.
+    pub fn straight_line_guess(&self) -> Vec<f64> {
+        let mut g = spline::straight_line_free(&self.start, &self.goal, self.n_segments)
+            .expect("start and goal have the problem's dimension");
+        if let TimeSpec::Free { min, max } = self.task.time {
+            g.push(0.5 * (min + max));
+        }
+        for (k, v) in g.iter_mut().enumerate() {
+            *v = v.clamp(self.bounds.lower()[k], self.bounds.upper()[k]);
+        }
+        g
+    }
+
+    /// The path of a decision vector.
+    ///
+    /// # Panics
+    /// If `decision` does not have the box's dimension (the optimiser guarantees it).
+    pub fn spline(&self, decision: &[f64]) -> RestToRestSpline {
+        RestToRestSpline::new(
+            &self.start,
+            &self.goal,
+            &decision[..self.free_len],
+            self.n_segments,
+            0.0,
+            self.travel_time(decision),
+        )
+        .expect("decision vector inside the validated box")
+    }
+
+    /// Pose, rate and acceleration in task space from spline samples of the problem's
+    /// dimension (constant orientation keeps the start's angles, at zero rates).
+    pub fn task_state(
+        &self,
+        p: &[f64],
+        v: &[f64],
+        a: &[f64],
+    ) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
+        if self.dim == 6 {
+            (
+                Vector6::from_column_slice(p),
+                Vector6::from_column_slice(v),
+                Vector6::from_column_slice(a),
+            )
+        } else {
+            let s = &self.task.start;
+            (
+                Vector6::new(p[0], p[1], p[2], s[3], s[4], s[5]),
+                Vector6::new(v[0], v[1], v[2], 0.0, 0.0, 0.0),
+                Vector6::new(a[0], a[1], a[2], 0.0, 0.0, 0.0),
+            )
+        }
+    }
+
+    /// Sign of `det(Jacob)` at the start (the side of the singularity surface to stay on).
+    pub fn det_sign(&self) -> f64 {
+        self.det_sign
+    }
+
+    /// The pseudo-cost of Eq. 31 and its parts for a decision vector.
+    pub fn evaluate(&self, decision: &[f64]) -> Evaluation {
+        let spline = self.spline(decision);
+        let mut samples = GridSamples::for_grid(&self.grid, self.dim);
+        self.grid
+            .evaluate(&spline, &mut samples)
+            .expect("grid matches the spline");
+        let m1 = self.grid.nodes_per_segment();
+        let nodes = self.grid.len();
+        let lim = self.task.limits;
+        let mut force = vec![0.0; nodes];
+        let mut act = vec![0.0; nodes];
+        let mut lit = vec![0.0; nodes];
+        let mut ext = vec![[LegExtremes::EMPTY; 6]; self.n_segments];
+        let mut v = ViolationCounts::default();
+        for k in 0..nodes {
+            let seg = k / m1;
+            let (x, xd, xdd) = self.task_state(
+                samples.position(k),
+                samples.velocity(k),
+                samples.acceleration(k),
+            );
+            let Ok(id) = self.robot.inverse_dynamics(&x, &xd, &xdd) else {
+                v.singular_nodes += 1;
+                continue;
+            };
+            if id.det_jacobian * self.det_sign <= 0.0 {
+                v.det_sign_flips += 1;
+            }
+            let strokes_offset = |i: usize| match lim.length_applies_to {
+                LengthMeasure::Leg => 0.0,
+                LengthMeasure::Stroke => self.robot.legs()[i].upper_length,
+            };
+            for i in 0..6 {
+                let f = id.forces[i];
+                force[k] += f.abs();
+                act[k] += (f * id.rates[i]).abs();
+                lit[k] += f * id.rates[i];
+                let e = &mut ext[seg][i];
+                let l = id.lengths[i] - strokes_offset(i);
+                e.min_len = e.min_len.min(l);
+                e.max_len = e.max_len.max(l);
+                e.max_ldot = e.max_ldot.max(id.rates[i].abs());
+                e.max_lddot = e.max_lddot.max(id.accelerations[i].abs());
+                e.max_f = e.max_f.max(f.abs());
+            }
+        }
+        let dt = spline.dt();
+        let integrate = |vals: &[f64]| self.grid.integrate(dt, vals).expect("values per node");
+        let force_integral = integrate(&force);
+        let actuator_energy = integrate(&act);
+        let literal_energy = integrate(&lit);
+        let travel_time = spline.duration();
+        let energy = match self.task.energy {
+            EnergyDefinition::Actuator => actuator_energy,
+            EnergyDefinition::Literal => literal_energy,
+        };
+        let cost = match self.task.cost {
+            CostSpec::Force => force_integral,
+            CostSpec::Time => travel_time,
+            CostSpec::Energy => energy,
+            CostSpec::Mixed { mu, .. } => mu * self.lambda * travel_time + (1.0 - mu) * energy,
+        };
+        let w = self.task.penalty.weights;
+        let style = self.task.penalty.style;
+        let pen = |weight: f64, violation: f64, limit: f64, count: &mut usize| -> f64 {
+            if violation > 0.0 {
+                *count += 1;
+                match style {
+                    PenaltyStyle::Step => weight,
+                    PenaltyStyle::Graded => weight * violation / (0.01 * limit.abs().max(1e-9)),
+                }
+            } else {
+                0.0
+            }
+        };
+        let mut penalty = 0.0;
+        for seg in &ext {
+            for e in seg {
+                if !e.min_len.is_finite() {
+                    continue; // every node of this segment failed; counted as singular
+                }
+                penalty += pen(w[0], lim.l_min - e.min_len, lim.l_max, &mut v.l_min);
+                penalty += pen(w[1], e.max_len - lim.l_max, lim.l_max, &mut v.l_max);
+                penalty += pen(
+                    w[2],
+                    e.max_ldot - lim.ldot_max,
+                    lim.ldot_max,
+                    &mut v.ldot_max,
+                );
+                penalty += pen(
+                    w[3],
+                    e.max_lddot - lim.lddot_max,
+                    lim.lddot_max,
+                    &mut v.lddot_max,
+                );
+                penalty += pen(w[4], e.max_f - lim.f_max, lim.f_max, &mut v.f_max);
+            }
+        }
+        penalty += v.singular_nodes as f64 * SINGULAR_NODE_PENALTY;
+        // A sign flip of det(Jacob) means the path crossed a singularity between nodes:
+        // ten force-limit violations' worth per node on the wrong side.
+        penalty += v.det_sign_flips as f64 * 10.0 * w[4].max(1.0);
+        let pseudo_cost = cost + penalty;
+        Evaluation {
+            pseudo_cost: if pseudo_cost.is_nan() {
+                f64::INFINITY
+            } else {
+                pseudo_cost
+            },
+            cost,
+            penalty,
+            force_integral,
+            actuator_energy,
+            literal_energy,
+            travel_time,
+            violations: v,
+        }
+    }
+}
+
+impl pso::Objective for Problem {
+    type Error = std::convert::Infallible;
+
+    fn cost(&self, x: &[f64]) -> Result<f64, Self::Error> {
+        Ok(self.evaluate(x).pseudo_cost)
+    }
+}

@@ -1,0 +1,450 @@
+//! The task file: what to plan, within which limits, with which optimiser settings.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+/// A planning task, as read from JSON. Every field but `robot`, `start` and `goal` has a
+/// default; unknown keys are rejected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    /// Robot file, relative to the task file's directory (or absolute).
+    pub robot: PathBuf,
+    /// Start pose `x_0 = [px, py, pz, ψ, θ, φ]` (m, rad).
+    pub start: [f64; 6],
+    /// Goal pose `x_f`.
+    pub goal: [f64; 6],
+    /// Travel time: fixed, or free within bounds (a decision variable).
+    #[serde(default)]
+    pub time: TimeSpec,
+    /// Number of control points `n + 3` of the B-spline (≥ 6); the free ones are
+    /// `control_points − 6`. Default 8 (two free points), as in the chapter.
+    #[serde(default = "default_control_points")]
+    pub control_points: usize,
+    /// Keep the orientation constant (search positions only) or vary it too.
+    #[serde(default)]
+    pub orientation: Orientation,
+    /// What to minimise.
+    #[serde(default)]
+    pub cost: CostSpec,
+    /// Which energy "energy" means (for the energy and mixed costs).
+    #[serde(default)]
+    pub energy: EnergyDefinition,
+    /// Limits of Eqs. 22–25.
+    #[serde(default)]
+    pub limits: Limits,
+    /// Penalty weights and style of Eq. 31.
+    #[serde(default)]
+    pub penalty: PenaltySpec,
+    /// Integration and checking resolution.
+    #[serde(default)]
+    pub resolution: Resolution,
+    /// Search box of the free control points.
+    #[serde(default)]
+    pub search: SearchSpec,
+    /// Particle swarm settings (`pso::Settings`; its own `seed` is overridden by `seed`).
+    #[serde(default = "default_optimizer")]
+    pub optimizer: pso::Settings,
+    /// Random seed of the optimiser.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_control_points() -> usize {
+    8
+}
+
+/// The defaults for the optimiser: the chapter's 40 particles × 350 iterations with the
+/// SPSO-2011 coefficients and velocities clamped to a fifth of each dimension's range,
+/// which found feasible paths more reliably than the chapter's variant (docs/planner.md).
+pub fn default_optimizer() -> pso::Settings {
+    pso::Settings {
+        variant: pso::Variant::Spso2011,
+        velocity_clamp: pso::VelocityClamp::RangeFraction(0.2),
+        ..pso::Settings::default()
+    }
+}
+
+/// Travel time `t_f − t_0` (with `t_0 = 0`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum TimeSpec {
+    /// Fixed travel time, s.
+    Fixed(f64),
+    /// Free travel time within `[min, max]`, s.
+    Free {
+        /// Lower bound, s.
+        min: f64,
+        /// Upper bound, s.
+        max: f64,
+    },
+}
+
+impl Default for TimeSpec {
+    fn default() -> Self {
+        TimeSpec::Fixed(20.0)
+    }
+}
+
+/// Orientation of the platform along the path.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Orientation {
+    /// Constant orientation (start and goal must have the same angles): the free control
+    /// points have three coordinates.
+    #[default]
+    Constant,
+    /// Varied orientation: all six coordinates of each free control point are searched.
+    Varied,
+}
+
+/// The cost to minimise.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum CostSpec {
+    /// Minimum actuating force `∫ Σ|f_i| dt` (Eq. 18), N·s.
+    #[default]
+    Force,
+    /// Minimum time `t_f − t_0` (Eq. 19), s; needs a free travel time.
+    Time,
+    /// Minimum energy (Eq. 20 in the sense of [`EnergyDefinition`]), J.
+    Energy,
+    /// `μ λ (t_f − t_0) + (1 − μ) E` (Eq. 36).
+    Mixed {
+        /// Weight `μ ∈ [0, 1]` of time.
+        mu: f64,
+        /// Scale `λ` (J/s). Default: `E_ref / T_ref`, see docs/planner.md.
+        #[serde(default)]
+        lambda: Option<f64>,
+    },
+}
+
+/// Which energy the energy and mixed costs use.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EnergyDefinition {
+    /// Energy spent by actuators that cannot regenerate: `∫ Σ|f_i l̇_i| dt`.
+    #[default]
+    Actuator,
+    /// The chapter's Eq. 20 taken literally, `∫ fᵀ l̇ dt`: for any rest-to-rest path this is
+    /// the change of potential energy, so it cannot rank paths.
+    Literal,
+}
+
+/// Which length the length limits bound.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LengthMeasure {
+    /// The whole leg `l_i = l_i1 + l_i2`.
+    #[default]
+    Leg,
+    /// The stroke `l_i1` (the actuator's travel).
+    Stroke,
+}
+
+/// Limits (Eqs. 22–25). Defaults are the chapter's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Limits {
+    /// `l_min`, m.
+    pub l_min: f64,
+    /// `l_max`, m.
+    pub l_max: f64,
+    /// `l̇_max`, m/s.
+    pub ldot_max: f64,
+    /// `l̈_max`, m/s².
+    pub lddot_max: f64,
+    /// `f_max`, N.
+    pub f_max: f64,
+    /// Whether `l_min`/`l_max` bound the whole leg or the stroke.
+    pub length_applies_to: LengthMeasure,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            l_min: 0.2,
+            l_max: 3.0,
+            ldot_max: 0.8,
+            lddot_max: 1.0,
+            f_max: 2500.0,
+            length_applies_to: LengthMeasure::Leg,
+        }
+    }
+}
+
+/// Penalty style.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PenaltyStyle {
+    /// The chapter's `w · TRUE(violated)` per segment, leg and constraint.
+    Step,
+    /// `w · violation / (1% of the limit)`: proportional to the violation, so the
+    /// optimiser sees a slope towards feasibility.
+    #[default]
+    Graded,
+}
+
+/// Penalty weights and style (Eq. 31).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PenaltySpec {
+    /// Style.
+    pub style: PenaltyStyle,
+    /// Weights `w_1..w_5` for `l_min`, `l_max`, `l̇_max`, `l̈_max`, `f_max`. Chapter:
+    /// `5e5, 5e5, 5e5, 5e4, 5e4`.
+    pub weights: [f64; 5],
+}
+
+impl Default for PenaltySpec {
+    fn default() -> Self {
+        PenaltySpec {
+            style: PenaltyStyle::default(),
+            weights: [5e5, 5e5, 5e5, 5e4, 5e4],
+        }
+    }
+}
+
+/// Resolution of the integrals and of the post-check.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Resolution {
+    /// Simpson intervals per spline segment (even, ≥ 2).
+    pub simpson_intervals: usize,
+    /// Samples of the dense post-check and of the written trajectory (≥ 2).
+    pub check_samples: usize,
+}
+
+impl Default for Resolution {
+    fn default() -> Self {
+        Resolution {
+            simpson_intervals: 8,
+            check_samples: 2001,
+        }
+    }
+}
+
+/// Search box of the free control points: the box spanned by start and goal, widened.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SearchSpec {
+    /// Widening of the position box on each side, m.
+    pub position_margin: f64,
+    /// Widening of the angle box on each side, rad (varied orientation).
+    pub angle_margin: f64,
+}
+
+impl Default for SearchSpec {
+    fn default() -> Self {
+        SearchSpec {
+            position_margin: 0.6,
+            angle_margin: 0.5,
+        }
+    }
+}
+
+/// A task file problem, naming the field.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TaskError {
+    /// The file could not be read.
+    #[error("cannot read task file {path}: {source}")]
+    Io {
+        /// Path.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Malformed JSON, unknown or missing field, wrong type.
+    #[error("task JSON: {0}")]
+    Parse(#[from] serde_json::Error),
+    /// A field has an invalid value.
+    #[error("task field `{field}`: {problem}")]
+    Invalid {
+        /// Field path.
+        field: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The robot file named by `robot` failed to load.
+    #[error("task field `robot` ({path}): {source}")]
+    Robot {
+        /// Resolved path.
+        path: String,
+        /// Cause.
+        source: dynamics::RobotError,
+    },
+}
+
+pub(crate) fn invalid(field: &str, problem: impl Into<String>) -> TaskError {
+    TaskError::Invalid {
+        field: field.into(),
+        problem: problem.into(),
+    }
+}
+
+impl Task {
+    /// Read a task file. The robot path is resolved against the task file's directory.
+    ///
+    /// # Errors
+    /// [`TaskError`] naming the problem; values are checked by [`Task::validate`].
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, TaskError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let mut task: Task = serde_json::from_str(&text)?;
+        if task.robot.is_relative() {
+            let dir = path.parent().unwrap_or(Path::new("."));
+            task.robot = dir.join(&task.robot);
+        }
+        task.validate()?;
+        Ok(task)
+    }
+
+    /// Check every value that the types cannot: finite poses, positive times and limits,
+    /// even Simpson intervals, etc.
+    ///
+    /// # Errors
+    /// [`TaskError::Invalid`] naming the field.
+    pub fn validate(&self) -> Result<(), TaskError> {
+        for (name, pose) in [("start", &self.start), ("goal", &self.goal)] {
+            if let Some(k) = pose.iter().position(|v| !v.is_finite()) {
+                return Err(invalid(&format!("{name}[{k}]"), "not a finite number"));
+            }
+            if pose[4].cos().abs() < 1e-6 {
+                return Err(invalid(
+                    &format!("{name}[4]"),
+                    "theta = ±pi/2 is the Euler angles' gimbal lock",
+                ));
+            }
+        }
+        match self.time {
+            TimeSpec::Fixed(t) => {
+                if !(t > 0.0 && t.is_finite()) {
+                    return Err(invalid(
+                        "time.fixed",
+                        format!("travel time must be positive and finite, got {t}"),
+                    ));
+                }
+            }
+            TimeSpec::Free { min, max } => {
+                if !(min > 0.0 && min.is_finite()) {
+                    return Err(invalid(
+                        "time.free.min",
+                        format!("must be positive and finite, got {min}"),
+                    ));
+                }
+                if !(max > min && max.is_finite()) {
+                    return Err(invalid(
+                        "time.free.max",
+                        format!("must be finite and greater than min = {min}, got {max}"),
+                    ));
+                }
+            }
+        }
+        if matches!(self.cost, CostSpec::Time) && matches!(self.time, TimeSpec::Fixed(_)) {
+            return Err(invalid(
+                "time",
+                "the time cost needs a free travel time: {\"free\": {\"min\": .., \"max\": ..}}",
+            ));
+        }
+        if let CostSpec::Mixed { mu, lambda } = self.cost {
+            if !(0.0..=1.0).contains(&mu) {
+                return Err(invalid(
+                    "cost.mixed.mu",
+                    format!("must be in [0, 1], got {mu}"),
+                ));
+            }
+            if let Some(l) = lambda {
+                if !(l > 0.0 && l.is_finite()) {
+                    return Err(invalid(
+                        "cost.mixed.lambda",
+                        format!("must be positive and finite, got {l}"),
+                    ));
+                }
+            }
+        }
+        if self.control_points < 6 {
+            return Err(invalid(
+                "control_points",
+                format!(
+                    "need at least 6 (three fixed at each end), got {}",
+                    self.control_points
+                ),
+            ));
+        }
+        if self.orientation == Orientation::Constant {
+            let d = (0..3)
+                .map(|k| (self.start[3 + k] - self.goal[3 + k]).abs())
+                .fold(0.0, f64::max);
+            if d > 1e-12 {
+                return Err(invalid(
+                    "orientation",
+                    "\"constant\" needs start and goal with the same angles; use \"varied\"",
+                ));
+            }
+        }
+        let l = &self.limits;
+        for (name, v) in [
+            ("limits.l_max", l.l_max),
+            ("limits.ldot_max", l.ldot_max),
+            ("limits.lddot_max", l.lddot_max),
+            ("limits.f_max", l.f_max),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(invalid(
+                    name,
+                    format!("must be positive and finite, got {v}"),
+                ));
+            }
+        }
+        if !(l.l_min >= 0.0 && l.l_min < l.l_max) {
+            return Err(invalid(
+                "limits.l_min",
+                format!("must be in [0, l_max = {}), got {}", l.l_max, l.l_min),
+            ));
+        }
+        for (k, w) in self.penalty.weights.iter().enumerate() {
+            if !(*w >= 0.0 && w.is_finite()) {
+                return Err(invalid(
+                    &format!("penalty.weights[{k}]"),
+                    format!("must be non-negative and finite, got {w}"),
+                ));
+            }
+        }
+        let r = &self.resolution;
+        if r.simpson_intervals < 2 || r.simpson_intervals % 2 != 0 {
+            return Err(invalid(
+                "resolution.simpson_intervals",
+                format!("must be even and at least 2, got {}", r.simpson_intervals),
+            ));
+        }
+        if r.check_samples < 2 {
+            return Err(invalid(
+                "resolution.check_samples",
+                format!("must be at least 2, got {}", r.check_samples),
+            ));
+        }
+        let s = &self.search;
+        if !(s.position_margin >= 0.0 && s.position_margin.is_finite()) {
+            return Err(invalid(
+                "search.position_margin",
+                "must be non-negative and finite",
+            ));
+        }
+        if !(s.angle_margin >= 0.0 && s.angle_margin.is_finite()) {
+            return Err(invalid(
+                "search.angle_margin",
+                "must be non-negative and finite",
+            ));
+        }
+        let mut opt = self.optimizer.clone();
+        opt.seed = self.seed;
+        opt.validate()
+            .map_err(|e| invalid("optimizer", e.to_string()))?;
+        Ok(())
+    }
+}

@@ -1,0 +1,141 @@
+//! `stewart inverse-dynamics` as a user runs it.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use dynamics::Robot;
+use dynamics::nalgebra::Vector6;
+use planner::trajectory::{INPUT_COLUMNS, output_header};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn robot_path() -> PathBuf {
+    root().join("data/robots/chapter-as-printed.json")
+}
+
+fn stewart() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_stewart"))
+}
+
+/// A smooth motion around a well-conditioned pose, with exact derivatives.
+fn state(t: f64) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
+    let c = Vector6::new(1.2, 0.15, 0.5, 0.05, -0.05, 0.1);
+    let a = Vector6::new(0.1, -0.05, 0.04, 0.05, 0.03, -0.04);
+    let w = 1.3;
+    (
+        c + a * (w * t).sin(),
+        a * (w * (w * t).cos()),
+        a * (-w * w * (w * t).sin()),
+    )
+}
+
+fn write_input(dir: &std::path::Path, rows: usize) -> PathBuf {
+    let mut text = INPUT_COLUMNS.join(",") + "\n";
+    for k in 0..rows {
+        let t = k as f64 * 0.1;
+        let (x, xd, xdd) = state(t);
+        let cells: Vec<String> = std::iter::once(t)
+            .chain(x.iter().copied())
+            .chain(xd.iter().copied())
+            .chain(xdd.iter().copied())
+            .map(|v| format!("{v}"))
+            .collect();
+        text += &(cells.join(",") + "\n");
+    }
+    let p = dir.join("in.csv");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn forces_match_the_library_and_columns_are_as_documented() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_input(dir.path(), 11);
+    let out = dir.path().join("out.csv");
+    let status = stewart()
+        .args(["inverse-dynamics", "--robot"])
+        .arg(robot_path())
+        .arg("--trajectory")
+        .arg(&input)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let robot = Robot::from_file(robot_path()).unwrap();
+    let mut rdr = csv::Reader::from_path(&out).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header, output_header());
+    assert_eq!(header.len(), 19 + 24 + 1);
+    let mut n = 0;
+    for (k, rec) in rdr.records().enumerate() {
+        let rec = rec.unwrap();
+        let v: Vec<f64> = rec.iter().map(|c| c.parse().unwrap()).collect();
+        let (x, xd, xdd) = state(k as f64 * 0.1);
+        let id = robot.inverse_dynamics(&x, &xd, &xdd).unwrap();
+        // Written with shortest round-trip formatting: the parsed values are bit-identical.
+        for i in 0..6 {
+            assert_eq!(v[19 + i], id.lengths[i]);
+            assert_eq!(v[25 + i], id.rates[i]);
+            assert_eq!(v[31 + i], id.accelerations[i]);
+            assert_eq!(v[37 + i], id.forces[i]);
+        }
+        assert_eq!(v[43], id.det_jacobian);
+        n += 1;
+    }
+    assert_eq!(n, 11);
+}
+
+#[test]
+fn bad_input_names_the_problem_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(write_input(dir.path(), 3)).unwrap();
+    let cases = [
+        (good.replacen("vtheta", "vthet", 1), "header"),
+        (
+            good.replace("\n0.1,", "\n0.1x,"),
+            "row 2 (line 3), column `t`",
+        ),
+        // A pose with a vertical, zero-length leg: platform joint 1 on base joint 1.
+        (
+            good.clone() + "0.3,0.3,0.2,-0.1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n",
+            "row 4",
+        ),
+        (INPUT_COLUMNS.join(",") + "\n", "no data rows"),
+    ];
+    for (text, expected) in cases {
+        let input = dir.path().join("bad.csv");
+        std::fs::write(&input, text).unwrap();
+        let out = dir.path().join("never.csv");
+        let o = stewart()
+            .args(["inverse-dynamics", "--robot"])
+            .arg(robot_path())
+            .arg("--trajectory")
+            .arg(&input)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{expected}");
+        assert!(
+            err.contains(expected),
+            "stderr `{err}` should contain `{expected}`"
+        );
+        assert!(!out.exists(), "nothing may be written on error");
+    }
+    let o = stewart()
+        .args([
+            "inverse-dynamics",
+            "--robot",
+            "/nonexistent.json",
+            "--trajectory",
+        ])
+        .arg(dir.path().join("bad.csv"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent.json"));
+}
