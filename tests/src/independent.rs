@@ -15,10 +15,7 @@ pub type BodyJacobians = (f64, Matrix3<f64>, SMatrix<f64, 3, 6>, SMatrix<f64, 3,
 
 /// Each body's velocity Jacobians at `x` by central differences of its pose:
 /// `v_com = J_v ẋ` (N frame) and `ω_N = J_ω ẋ` from `vee(Ṙ Rᵀ)`.
-pub fn body_jacobians(
-    robot: &Robot,
-    x: &Vector6<f64>,
-) -> Vec<BodyJacobians> {
+pub fn body_jacobians(robot: &Robot, x: &Vector6<f64>) -> Vec<BodyJacobians> {
     let b0 = robot.bodies(x).expect("pose valid");
     let mut jv = vec![SMatrix::<f64, 3, 6>::zeros(); b0.len()];
     let mut jw = vec![SMatrix::<f64, 3, 6>::zeros(); b0.len()];

@@ -74,18 +74,13 @@ struct LegInertia {
 }
 
 fn leg_inertia(leg: &Leg, l1: f64) -> LegInertia {
-    let s = Vector3::x();
-    let st = skew(&s);
-    let d2t = skew(&leg.upper.com);
-    let m2 = leg.upper.mass;
-    let sym = st * d2t + d2t * st;
-    let st2 = st * st;
+    let k = &leg.constants;
     LegInertia {
-        i: leg.lower.inertia_origin + leg.upper.inertia_origin - m2 * l1 * l1 * st2 - m2 * l1 * sym,
-        di: -2.0 * m2 * l1 * st2 - m2 * sym,
-        h: m2 * leg.upper.com.cross(&s),
-        c: leg.lower.mass * leg.lower.com + m2 * (l1 * s + leg.upper.com),
-        m2,
+        i: k.base - (l1 * l1) * k.m2_s2 - l1 * k.m2_sym,
+        di: -2.0 * l1 * k.m2_s2 - k.m2_sym,
+        h: k.h,
+        c: k.c0 + Vector3::new(leg.upper.mass * l1, 0.0, 0.0),
+        m2: leg.upper.mass,
     }
 }
 

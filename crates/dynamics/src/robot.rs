@@ -187,6 +187,40 @@ pub struct Leg {
     pub upper: Segment,
     /// Constant upper-segment length `l_i2`, m.
     pub upper_length: f64,
+    /// Stroke-independent parts of the leg's inertia (precomputed for the hot path).
+    pub(crate) constants: LegConstants,
+}
+
+/// Parts of a leg's inertia that do not depend on the stroke `l_i1` (leg frame):
+/// `I_i(l_i1) = base − m_i2 l_i1² s̃² − m_i2 l_i1 (s̃ d̃_i2 + d̃_i2 s̃)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LegConstants {
+    /// `I_i1 + I_i2` about the joints.
+    pub(crate) base: Matrix3<f64>,
+    /// `m_i2 s̃²`.
+    pub(crate) m2_s2: Matrix3<f64>,
+    /// `m_i2 (s̃ d̃_i2 + d̃_i2 s̃)`.
+    pub(crate) m2_sym: Matrix3<f64>,
+    /// `m_i2 d_i2 × s`.
+    pub(crate) h: Vector3<f64>,
+    /// `m_i1 d_i1 + m_i2 d_i2`.
+    pub(crate) c0: Vector3<f64>,
+}
+
+impl LegConstants {
+    fn new(lower: &Segment, upper: &Segment) -> Self {
+        let s = Vector3::x();
+        let st = skew(&s);
+        let d2t = skew(&upper.com);
+        let m2 = upper.mass;
+        Self {
+            base: lower.inertia_origin + upper.inertia_origin,
+            m2_s2: m2 * st * st,
+            m2_sym: m2 * (st * d2t + d2t * st),
+            h: m2 * upper.com.cross(&s),
+            c0: lower.mass * lower.com + m2 * upper.com,
+        }
+    }
 }
 
 /// How the legs' rotation about their own axes is modelled.
@@ -321,9 +355,12 @@ impl Robot {
             check_finite(&f("upper.com"), &leg.upper.com)?;
             let iu = check_inertia(&f("upper.inertia"), &leg.upper.inertia)?;
             check_positive(&f("upper.length"), leg.upper.length)?;
+            let lower = Segment::new(leg.lower.mass, Vector3::from(leg.lower.com), il);
+            let upper = Segment::new(leg.upper.mass, Vector3::from(leg.upper.com), iu);
             legs.push(Leg {
-                lower: Segment::new(leg.lower.mass, Vector3::from(leg.lower.com), il),
-                upper: Segment::new(leg.upper.mass, Vector3::from(leg.upper.com), iu),
+                constants: LegConstants::new(&lower, &upper),
+                lower,
+                upper,
                 upper_length: leg.upper.length,
             });
         }
