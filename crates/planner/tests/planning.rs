@@ -1,0 +1,303 @@
+//! The planning problem and `stewart plan` as a user runs them.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use dynamics::nalgebra::Vector6;
+use planner::{CostSpec, EnergyDefinition, Orientation, Task, TimeSpec};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn stewart() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_stewart"))
+}
+
+/// A small task on the printed robot (its static forces need f_max above 7.5 kN).
+fn small_task_json(extra: &str) -> String {
+    format!(
+        r#"{{
+  "robot": "{}",
+  "start": [1.6, 0.2, 0.6, 0, 0, 0],
+  "goal": [0.8, 0.1, 0.4, 0, 0, 0],
+  "time": {{"fixed": 20.0}},
+  "limits": {{"f_max": 10000}},
+  "optimizer": {{"particles": 12, "max_iterations": 15}},
+  "seed": 3{extra}
+}}"#,
+        root().join("data/robots/chapter-as-printed.json").display()
+    )
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn literal_energy_is_the_potential_energy_change_for_any_rest_to_rest_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write(
+        dir.path(),
+        "t.json",
+        &small_task_json(r#", "orientation": "varied", "resolution": {"simpson_intervals": 64}"#),
+    );
+    let problem = planner::load(&path).unwrap();
+    let robot = problem.robot();
+    let dv = robot
+        .potential_energy(&Vector6::from(problem.task().goal))
+        .unwrap()
+        - robot
+            .potential_energy(&Vector6::from(problem.task().start))
+            .unwrap();
+    let (lo, hi) = (
+        problem.bounds().lower().to_vec(),
+        problem.bounds().upper().to_vec(),
+    );
+    let mut spread = 0.0f64;
+    for k in 0..6 {
+        // Deterministic points spread over the search box.
+        let d: Vec<f64> = (0..lo.len())
+            .map(|j| lo[j] + (hi[j] - lo[j]) * (0.5 + 0.4 * ((k * 7 + j * 3) as f64).sin()))
+            .collect();
+        let e = problem.evaluate(&d);
+        if e.violations.singular_nodes > 0 {
+            continue;
+        }
+        // 64 Simpson intervals per segment: quadrature error ~1e-7 of the actuator energy.
+        assert!(
+            (e.literal_energy - dv).abs() <= 1e-5 * e.actuator_energy.max(1.0),
+            "literal {} vs ΔV {dv} (actuator energy {})",
+            e.literal_energy,
+            e.actuator_energy
+        );
+        spread = spread.max(e.actuator_energy);
+    }
+    // The actuator energy, by contrast, depends on the path (and is far from ΔV).
+    assert!(spread > 10.0 * dv.abs());
+}
+
+#[test]
+fn mixed_cost_combines_time_and_energy_as_documented() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(
+        dir.path(),
+        "t.json",
+        &small_task_json(r#", "cost": {"mixed": {"mu": 0.3, "lambda": 50.0}}"#).replace(
+            r#""time": {"fixed": 20.0}"#,
+            r#""time": {"free": {"min": 5, "max": 25}}"#,
+        ),
+    );
+    let problem = planner::load(&p).unwrap();
+    let d = problem.straight_line_guess();
+    let e = problem.evaluate(&d);
+    assert_eq!(problem.lambda(), 50.0);
+    assert!(
+        (e.cost - (0.3 * 50.0 * e.travel_time + 0.7 * e.actuator_energy)).abs() <= 1e-9 * e.cost
+    );
+    assert_eq!(e.travel_time, 15.0);
+}
+
+#[test]
+fn plan_writes_outputs_and_is_deterministic_across_thread_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let task = write(dir.path(), "t.json", &small_task_json(""));
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("out{threads}"));
+        let o = stewart()
+            .args(["plan"])
+            .arg(&task)
+            .arg("--out")
+            .arg(&out)
+            .args(["--quiet", "--threads", threads])
+            .output()
+            .unwrap();
+        assert!(
+            o.status.code() == Some(0) || o.status.code() == Some(2),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        // Wall time is the one field that may differ between runs.
+        v["optimizer"]["wall_time_s"] = serde_json::Value::Null;
+        let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+        (v, csv)
+    };
+    let (s1, c1) = run("1");
+    let (s2, c2) = run("2");
+    assert_eq!(s1, s2);
+    assert_eq!(c1, c2);
+    assert_eq!(s1["seed"], 3);
+    assert_eq!(s1["optimizer"]["evaluations"], 12 * 16);
+    assert_eq!(c1.lines().count(), 2001 + 1);
+    // --seed overrides the task's seed and changes the search.
+    let out = dir.path().join("seed9");
+    let o = stewart()
+        .args(["plan"])
+        .arg(&task)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--seed", "9"])
+        .output()
+        .unwrap();
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(2));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["seed"], 9);
+    assert_ne!(v["control_points"], s1["control_points"]);
+}
+
+#[test]
+fn json_flag_prints_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let task = write(dir.path(), "t.json", &small_task_json(""));
+    let out = dir.path().join("o");
+    let o = stewart()
+        .args(["plan"])
+        .arg(&task)
+        .arg("--out")
+        .arg(&out)
+        .args(["--json"])
+        .output()
+        .unwrap();
+    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(printed, written);
+    assert_eq!(printed["cost"]["kind"], "force");
+}
+
+#[test]
+fn bad_inputs_fail_clearly_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = small_task_json("");
+    let cases: Vec<(String, &str)> = vec![
+        (
+            good.replace(r#""seed": 3"#, r#""seed": 3, "sed": 1"#),
+            "unknown field `sed`",
+        ),
+        (
+            good.replace(r#""goal": [0.8, 0.1, 0.4, 0, 0, 0],"#, ""),
+            "missing field `goal`",
+        ),
+        (
+            good.replace(
+                r#""start": [1.6, 0.2, 0.6, 0, 0, 0]"#,
+                r#""start": [4.6, 0.2, 0.6, 0, 0, 0]"#,
+            ),
+            "task field `start`: leg",
+        ),
+        (
+            good.replace(
+                r#""start": [1.6, 0.2, 0.6, 0, 0, 0]"#,
+                r#""start": [0.3, 0.0, 0.1, 0, 0, 0]"#,
+            ),
+            "task field `start`",
+        ),
+        (
+            good.replace(r#""f_max": 10000"#, r#""f_max": 2500"#),
+            "task field `limits.f_max`: impossible at the start",
+        ),
+        (
+            good.replace(r#""fixed": 20.0"#, r#""fixed": 0.0"#),
+            "task field `time.fixed`",
+        ),
+        (
+            good.replace(r#""fixed": 20.0"#, r#""fixed": -3"#),
+            "task field `time.fixed`",
+        ),
+        (
+            good.replace("chapter-as-printed.json", "no-such-robot.json"),
+            "no-such-robot.json",
+        ),
+        (
+            good.replace(
+                r#""start": [1.6, 0.2, 0.6, 0, 0, 0]"#,
+                r#""start": [1.6, 0.2, 0.6, 0.1, 0, 0]"#,
+            ),
+            "task field `orientation`",
+        ),
+        (
+            good.replace(r#""seed": 3"#, r#""seed": 3, "control_points": 5"#),
+            "task field `control_points`",
+        ),
+        (
+            good.replace(
+                r#""seed": 3"#,
+                r#""seed": 3, "resolution": {"simpson_intervals": 7}"#,
+            ),
+            "resolution.simpson_intervals",
+        ),
+        (
+            good.replace(
+                r#""time": {"fixed": 20.0}"#,
+                r#""time": {"free": {"min": 9, "max": 3}}"#,
+            ),
+            "time.free.max",
+        ),
+        (
+            good.replace(r#""seed": 3"#, r#""seed": 3, "cost": "time""#),
+            "task field `time`",
+        ),
+        (
+            good.replace(
+                r#""seed": 3"#,
+                r#""seed": 3, "cost": {"mixed": {"mu": 1.5}}"#,
+            ),
+            "cost.mixed.mu",
+        ),
+        (
+            good.replace(r#""particles": 12"#, r#""particles": 0"#),
+            "task field `optimizer`",
+        ),
+        ("{ not json".into(), "task JSON"),
+    ];
+    for (k, (text, expected)) in cases.iter().enumerate() {
+        let task = write(dir.path(), &format!("bad{k}.json"), text);
+        let out = dir.path().join(format!("out{k}"));
+        let o = stewart()
+            .args(["plan"])
+            .arg(&task)
+            .arg("--out")
+            .arg(&out)
+            .arg("--quiet")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "case {k}: {err}");
+        assert!(
+            err.contains(expected),
+            "case {k}: stderr `{err}` should contain `{expected}`"
+        );
+        assert!(!out.exists(), "case {k}: nothing may be written");
+    }
+    let o = stewart()
+        .args(["plan", "/no/such/task.json", "--out"])
+        .arg(dir.path().join("x"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/no/such/task.json"));
+}
+
+#[test]
+fn task_defaults_are_the_chapters() {
+    let t: Task = serde_json::from_str(
+        r#"{"robot": "r.json", "start": [1,0,1,0,0,0], "goal": [0,0,1,0,0,0]}"#,
+    )
+    .unwrap();
+    assert_eq!(t.control_points, 8);
+    assert_eq!(t.orientation, Orientation::Constant);
+    assert_eq!(t.cost, CostSpec::Force);
+    assert_eq!(t.energy, EnergyDefinition::Actuator);
+    assert_eq!(t.time, TimeSpec::Fixed(20.0));
+    assert_eq!(t.limits.f_max, 2500.0);
+    assert_eq!(t.limits.ldot_max, 0.8);
+    assert_eq!(t.penalty.weights, [5e5, 5e5, 5e5, 5e4, 5e4]);
+    assert_eq!(t.optimizer.particles, 40);
+    assert_eq!(t.optimizer.max_iterations, 350);
+}
