@@ -108,10 +108,14 @@ pub enum Variant {
     /// `v ← w v + c1 r1 (p − x) + c2 r2 (l − x)`.
     Spso2011,
     /// SPSO-2011 proper (Clerc 2012): `v ← w v + x' − x` with `x'` drawn
-    /// uniformly in the hypersphere around the centre of gravity
+    /// in the hypersphere around the centre of gravity
     /// `G = x + c (p + l − 2x)/3` (or `x + c (p − x)/2` when the particle is
-    /// its own neighbourhood best) with radius `‖G − x‖`. Rotation invariant;
-    /// ignores [`Settings::random`].
+    /// its own neighbourhood best) with radius `‖G − x‖`: isotropic
+    /// direction, distance from `G` uniform along the radius
+    /// (`‖G − x‖ · U[0, 1)`), the default of Clerc's reference code. (Uniform
+    /// in *volume* concentrates the samples near the surface in higher
+    /// dimensions and the swarm stops contracting; see `docs/pso.md`.)
+    /// Rotation invariant; ignores [`Settings::random`].
     Spso2011Hypersphere,
     /// The inertia-weight form `v ← w v + c1 r1 (p − x) + c2 r2 (l − x)` with
     /// your own coefficients (all finite and ≥ 0).

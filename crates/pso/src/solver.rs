@@ -86,6 +86,40 @@ fn draw(rng: &mut ChaCha8Rng, dist: RandomDistribution) -> f64 {
     }
 }
 
+/// Writes into `out` a random offset from the centre of a ball of radius
+/// `radius` in `out.len()` dimensions, as SPSO-2011's reference code does
+/// by default (Clerc's `alea_sphere` with `distrib = 0`): the direction is
+/// isotropic (normalised standard normal draws, one per dimension) and the
+/// distance from the centre is `radius · U[0, 1)`, **uniform along the
+/// radius**, not uniform in volume (`radius · U^(1/d)`).
+///
+/// Uniform in volume puts almost every sample near the surface in higher
+/// dimensions (mean distance `d/(d+1)` of the radius, 0.92 in 12-D): the
+/// random part of each step is then as long as the pull towards the centre
+/// of gravity and the swarm never contracts (in 12-D its RMS radius stayed
+/// at the box's own for all 350 iterations, sphere-12 median 1.97 instead
+/// of 1.5e-31). Clerc's notes on the code say the same: the truly uniform
+/// option "works quite badly".
+///
+/// Draw order: `out.len()` standard normals, then one uniform.
+#[inline]
+fn ball_offset(rng: &mut ChaCha8Rng, radius: f64, out: &mut [f64]) {
+    let mut norm2 = 0.0;
+    for o in out.iter_mut() {
+        *o = rng.sample::<f64, _>(StandardNormal);
+        norm2 += *o * *o;
+    }
+    let u: f64 = rng.random();
+    let scale = if norm2 > 0.0 {
+        radius * u / norm2.sqrt()
+    } else {
+        0.0
+    };
+    for o in out.iter_mut() {
+        *o *= scale;
+    }
+}
+
 #[inline]
 fn clamp_velocity(v: f64, vmax: f64) -> f64 {
     if v > vmax {
@@ -298,7 +332,6 @@ impl<'a, B: Observer> Solver<'a, B> {
         } else {
             (Vec::new(), Vec::new())
         };
-        let inv_d = 1.0 / d as f64;
         let mut stall_count = 0usize;
         let mut chapter_fired = false;
 
@@ -376,19 +409,9 @@ impl<'a, B: Observer> Solver<'a, B> {
                         centre[j] = g;
                         r2 += (g - xj) * (g - xj);
                     }
-                    let mut zn = 0.0;
-                    for zj in z.iter_mut() {
-                        *zj = rng.sample::<f64, _>(StandardNormal);
-                        zn += *zj * *zj;
-                    }
-                    let u: f64 = rng.random();
-                    let scale = if zn > 0.0 {
-                        r2.sqrt() * u.powf(inv_d) / zn.sqrt()
-                    } else {
-                        0.0
-                    };
+                    ball_offset(&mut rng, r2.sqrt(), &mut z);
                     for j in 0..d {
-                        let target = centre[j] + scale * z[j];
+                        let target = centre[j] + z[j];
                         let vj = clamp_velocity(w * vs[j] + (target - xs[j]), vmax[j]);
                         let (xn, vn) = handling.confine(xs[j] + vj, vj, lo[j], hi[j]);
                         xs[j] = xn;
@@ -474,7 +497,55 @@ where
 
 #[cfg(test)]
 mod tests {
-    use super::{relative_change, ring_best};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::{ball_offset, relative_change, ring_best};
+
+    #[test]
+    fn ball_offset_is_isotropic_and_uniform_along_the_radius() {
+        // 20 000 samples in 12-D, radius 2. Standard errors: mean distance
+        // 0.002 (of the radius), coordinate mean 0.0012, coordinate second
+        // moment 0.0004; the tolerances are ≥ 5 of them. Uniform in volume
+        // would give a mean distance of 12/13 ≈ 0.92 and 2^-12 of the
+        // samples inside half the radius.
+        let (d, radius, n) = (12, 2.0, 20_000);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut o = vec![0.0; d];
+        let (mut dist, mut inner) = (0.0, 0usize);
+        let mut mean = vec![0.0; d];
+        let mut second = vec![0.0; d];
+        for _ in 0..n {
+            ball_offset(&mut rng, radius, &mut o);
+            let r = o.iter().map(|v| v * v).sum::<f64>().sqrt() / radius;
+            assert!(r < 1.0);
+            dist += r;
+            inner += usize::from(r < 0.5);
+            for j in 0..d {
+                mean[j] += o[j] / radius;
+                second[j] += (o[j] / radius).powi(2);
+            }
+        }
+        let n = n as f64;
+        assert!((dist / n - 0.5).abs() < 0.01, "mean distance {}", dist / n);
+        assert!((inner as f64 / n - 0.5).abs() < 0.02, "inner {inner}");
+        for j in 0..d {
+            // E[o_j] = 0, E[o_j²] = E[ρ²]/d = 1/(3d) by symmetry.
+            assert!(
+                (mean[j] / n).abs() < 0.01,
+                "coordinate {j}: {}",
+                mean[j] / n
+            );
+            let m2 = second[j] / n;
+            assert!(
+                (m2 - 1.0 / (3.0 * d as f64)).abs() < 0.002,
+                "coordinate {j}: {m2}"
+            );
+        }
+        // A zero radius gives a zero offset.
+        ball_offset(&mut rng, 0.0, &mut o);
+        assert!(o.iter().all(|&v| v == 0.0));
+    }
 
     #[test]
     fn ring_neighbourhoods() {

@@ -58,15 +58,15 @@ fn cases() -> Vec<(&'static str, Settings, f64, f64)> {
             1e-6,
             1e-6,
         ),
-        // Hypersphere sampling converges slowly on the sphere (≤ 7e-5) but
-        // well along Rosenbrock's valley (≤ 2e-17).
+        // Hypersphere sampling, radius uniform along the radius: sphere
+        // ≤ 1e-36, Rosenbrock ≤ 3e-24.
         (
             "hypersphere",
             Settings {
                 variant: Variant::Spso2011Hypersphere,
                 ..spso(Topology::Global)
             },
-            2e-3,
+            1e-6,
             1e-6,
         ),
         (
@@ -123,6 +123,24 @@ fn rosenbrock_2d_all_variants() {
 }
 
 #[test]
+fn hypersphere_contracts_in_12d() {
+    // Sampling uniformly in the ball's volume (radius · U^(1/d)) instead of
+    // along its radius keeps the 12-D swarm as wide as the box: sphere-12
+    // then ends at 1.5 … 7 after 40 × 350. Uniform along the radius reaches
+    // ≤ 5.5e-31 on seeds 0..6.
+    let bounds = Bounds::uniform(12, -5.12, 5.12).unwrap();
+    for seed in 0..3 {
+        let s = Settings {
+            seed,
+            variant: Variant::Spso2011Hypersphere,
+            ..spso(Topology::Global)
+        };
+        let r = Solver::new(&s, &bounds).run_sequential(&sphere).unwrap();
+        assert!(r.best_cost < 1e-6, "seed {seed}: {}", r.best_cost);
+    }
+}
+
+#[test]
 fn rosenbrock_4d_spso() {
     // 4-D Rosenbrock has a local minimum (≈3.7 near x0 = −1) besides the
     // global 0 at (1,1,1,1). With 40 × 350 the valley is not yet descended
@@ -165,7 +183,7 @@ fn optimum_on_the_wall_is_found() {
         let r = Solver::new(&s, &bounds).run_sequential(&f).unwrap();
         // Exact optimum 4 · 81 = 324. Clamp lands exactly on the wall
         // (measured: 0 excess); reflect approaches it from inside (measured
-        // excess ≤ 2e-3); 1e-3 of slack per dimension costs ≈ 4·18·1e-3 = 0.072.
+        // excess ≤ 2e-3, hypersphere 2e-5); 1e-3 of slack per dimension costs ≈ 4·18·1e-3 = 0.072.
         assert!(r.best_cost <= 324.0 + 0.08, "{bh:?}: {}", r.best_cost);
     }
 }
