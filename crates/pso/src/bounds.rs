@@ -147,6 +147,12 @@ impl BoundHandling {
         match self {
             BoundHandling::Clamp => (x.clamp(l, u), 0.0),
             BoundHandling::Reflect => {
+                // Common case first: overshoot by less than the box width,
+                // one mirroring, no `rem_euclid` (a slow fmod).
+                let once = if x > u { 2.0 * u - x } else { 2.0 * l - x };
+                if once >= l && once <= u {
+                    return (once, -v);
+                }
                 let w = u - l;
                 let t = (x - l).rem_euclid(2.0 * w);
                 let (xn, vn) = if t <= w {
@@ -175,6 +181,10 @@ mod tests {
         // below the lower wall
         assert_eq!(h.confine(-0.25, -1.0, 0.0, 1.0), (0.25, 1.0));
         assert_eq!(h.confine(0.5, 1.0, 0.0, 1.0), (0.5, 1.0));
+        // On the wall counts as inside; non-finite coordinates are parked.
+        assert_eq!(h.confine(1.0, 2.0, 0.0, 1.0), (1.0, 2.0));
+        assert_eq!(h.confine(f64::INFINITY, 1.0, 0.0, 1.0), (1.0, 0.0));
+        assert_eq!(h.confine(f64::NAN, 1.0, 0.0, 1.0), (0.0, 0.0));
     }
 
     #[test]

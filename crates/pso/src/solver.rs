@@ -63,6 +63,8 @@ fn relative_change(prev: f64, cur: f64) -> f64 {
 
 /// Index of the lowest cost among `i − k ..= i + k` (modulo `costs.len()`);
 /// ties go to `i`, then to the first in ring order starting at `i − k`.
+/// The specification of [`ring_bests`], which the tests check it against.
+#[cfg(test)]
 fn ring_best(costs: &[f64], i: usize, k: usize) -> usize {
     let n = costs.len();
     let span = k.saturating_mul(2).saturating_add(1).min(n);
@@ -75,6 +77,46 @@ fn ring_best(costs: &[f64], i: usize, k: usize) -> usize {
         }
     }
     b
+}
+
+/// `out[i] = ring_best(costs, i, k)` for every `i < out.len()` (at most
+/// `costs.len()`), with a sliding-window minimum instead of a scan of each
+/// window: O(n + k) per iteration instead of O(n·k), which matters for the
+/// growing ring (`k` up to `n/2`). `deque` is scratch space, reused.
+///
+/// The windows are laid out on an unrolled ring whose position `u` holds
+/// `costs[(u − k) mod n]`, so that particle `i`'s window is `u ∈ [i, i + span)`.
+/// The deque holds `(u, index, cost)` with increasing costs; equal costs stay
+/// in the order they came, so its front is the *first* in ring order of the
+/// window's lowest costs, and the particle itself wins a tie — exactly
+/// `ring_best`'s rule. Costs are never NaN here.
+fn ring_bests(costs: &[f64], k: usize, out: &mut [usize], deque: &mut Vec<(usize, usize, f64)>) {
+    let n = costs.len();
+    debug_assert!(out.len() <= n);
+    let span = k.saturating_mul(2).saturating_add(1).min(n);
+    deque.clear();
+    let mut head = 0; // the deque is deque[head..]
+    let mut next = 0; // next unrolled position to push …
+    let mut m = (n - k % n) % n; // … and its index in `costs`
+    for (i, o) in out.iter_mut().enumerate() {
+        while next < i + span {
+            let c = costs[m];
+            while deque.len() > head && deque[deque.len() - 1].2 > c {
+                deque.pop();
+            }
+            deque.push((next, m, c));
+            next += 1;
+            m += 1;
+            if m == n {
+                m = 0;
+            }
+        }
+        while deque[head].0 < i {
+            head += 1;
+        }
+        let (_, b, c) = deque[head];
+        *o = if costs[i] <= c { i } else { b };
+    }
 }
 
 #[inline]
@@ -319,6 +361,11 @@ impl<'a, B: Observer> Solver<'a, B> {
         let mut history = s
             .record_history
             .then(|| Vec::with_capacity(s.max_iterations.saturating_add(1).min(1 << 16)));
+        let mut deque = Vec::with_capacity(if matches!(s.topology, Topology::Global) {
+            0
+        } else {
+            2 * n
+        });
         let mut nbest = vec![
             0usize;
             if matches!(s.topology, Topology::Global) {
@@ -386,9 +433,7 @@ impl<'a, B: Observer> Solver<'a, B> {
                 }
             };
             if let Some(k) = ring {
-                for i in 0..active {
-                    nbest[i] = ring_best(&pcost, i, k);
-                }
+                ring_bests(&pcost, k, &mut nbest[..active], &mut deque);
             }
             for i in 0..active {
                 let nb = if ring.is_some() { nbest[i] } else { best };
@@ -497,10 +542,10 @@ where
 
 #[cfg(test)]
 mod tests {
-    use rand::SeedableRng;
+    use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    use super::{ball_offset, relative_change, ring_best};
+    use super::{ball_offset, relative_change, ring_best, ring_bests};
 
     #[test]
     fn ball_offset_is_isotropic_and_uniform_along_the_radius() {
@@ -559,6 +604,34 @@ mod tests {
         assert_eq!(ring_best(&c, 3, 100), 4); // k beyond the swarm: global
         let ties = [2.0, 2.0, 2.0];
         assert_eq!(ring_best(&ties, 1, 1), 1); // ties keep the particle itself
+    }
+
+    #[test]
+    fn sliding_window_ring_bests_match_the_scan() {
+        // Every swarm size up to 13, every k up to beyond 2n, full and
+        // partial sweeps (the evaluation budget's last iteration), costs
+        // from a small set of values so that ties are frequent, plus +∞.
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut deque = Vec::new();
+        for n in 1..=13 {
+            for _ in 0..20 {
+                let costs: Vec<f64> = (0..n)
+                    .map(|_| match rng.random_range(0..5) {
+                        4 => f64::INFINITY,
+                        v => f64::from(v),
+                    })
+                    .collect();
+                for k in 1..=2 * n + 1 {
+                    for active in [n, rng.random_range(1..=n)] {
+                        let mut out = vec![usize::MAX; active];
+                        ring_bests(&costs, k, &mut out, &mut deque);
+                        for (i, &b) in out.iter().enumerate() {
+                            assert_eq!(b, ring_best(&costs, i, k), "{costs:?} i {i} k {k}");
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
