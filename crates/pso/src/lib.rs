@@ -51,6 +51,38 @@
 //! assert!(matches!(result.stop_reason, StopReason::MaxIterations | StopReason::Stall));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! # Recommended settings
+//!
+//! The configuration that did best in the comparison of `docs/pso.md`
+//! (SPSO-2011 coefficients, a ring that grows into gbest, a velocity limit of
+//! a tenth of each range, reflecting walls), at the chapter's budget:
+//!
+//! ```
+//! use pso::{BoundHandling, Bounds, InitialVelocity, Settings, Solver, Topology, Variant,
+//!           VelocityClamp};
+//!
+//! let settings = Settings {
+//!     variant: Variant::Spso2011,
+//!     topology: Topology::GrowingRing { neighbours: 3 },
+//!     velocity_clamp: VelocityClamp::RangeFraction(0.1),
+//!     initial_velocity: InitialVelocity::HalfDifference,
+//!     bound_handling: BoundHandling::Reflect,
+//!     seed: 42,
+//!     ..Settings::default() // 40 particles × 350 iterations
+//! };
+//! let rosenbrock = |x: &[f64]| {
+//!     x.windows(2)
+//!         .map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2))
+//!         .sum::<f64>()
+//! };
+//! let bounds = Bounds::uniform(12, -5.0, 5.0)?;
+//! // A cheap objective: evaluating on the calling thread beats rayon.
+//! let result = Solver::new(&settings, &bounds).run_sequential(&rosenbrock)?;
+//! assert!(result.best_cost < 10.0); // 20 seeds: median 3.8, worst 5.4
+//! assert_eq!(result.evaluations, 40 * 351);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod bounds;
 mod error;
