@@ -11,7 +11,7 @@ pub mod independent;
 
 use dynamics::nalgebra::{Vector3, Vector6};
 use dynamics::{
-    InertiaSpec, LegSpec, PlatformSpec, Robot, RobotSpec, SegmentSpec, UpperSegmentSpec,
+    InertiaSpec, LegSpec, LegSpin, PlatformSpec, Robot, RobotSpec, SegmentSpec, UpperSegmentSpec,
 };
 use proptest::prelude::*;
 
@@ -110,6 +110,7 @@ pub fn robot_strategy() -> impl Strategy<Value = Robot> {
                 platform: PlatformSpec { mass, inertia: ib },
                 legs,
                 gravity: [0.0, 0.0, -9.81],
+                leg_spin: LegSpin::UniversalJoint,
             })
             .expect("strategy builds valid robots")
         })

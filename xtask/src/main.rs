@@ -1,5 +1,61 @@
-//! `cargo xtask <task>`: reproduction tasks for the chapter's figures.
-fn main() {
-    eprintln!("usage: cargo xtask <task>");
-    std::process::exit(2);
+//! `cargo xtask <task>`: reproduction tasks for the chapter.
+//!
+//! One binary, one module per task; `main` only parses the command line and dispatches.
+//! Paths are resolved from the workspace root (the parent of this crate's manifest
+//! directory), so the tasks work from any current directory.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod json;
+mod pso_compare;
+mod signs;
+
+/// Reproduction tasks for the Stewart–Gough planner chapter.
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Debug, Subcommand)]
+enum Task {
+    /// Reconstruct the example robot's lost minus signs and write
+    /// `data/robots/chapter.json`.
+    Signs {
+        /// Recompute and verify that the file in the repository matches; write nothing
+        /// and exit non-zero on a mismatch (for CI).
+        #[arg(long)]
+        check: bool,
+    },
+    /// Run the PSO comparison example of `stewart-pso` (a child `cargo run --release`).
+    PsoCompare {
+        /// Pass `--quick` to the example.
+        #[arg(long)]
+        quick: bool,
+    },
+}
+
+/// The workspace root: this crate lives in `<root>/xtask`.
+pub(crate) fn workspace_root() -> PathBuf {
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    manifest.parent().map(PathBuf::from).unwrap_or(manifest)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.task {
+        Task::Signs { check } => signs::run(check),
+        Task::PsoCompare { quick } => pso_compare::run(quick),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
 }

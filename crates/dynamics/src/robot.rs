@@ -150,6 +150,10 @@ pub struct RobotSpec {
     pub legs: Vec<LegSpec>,
     /// Gravity vector in the N frame, m/s².
     pub gravity: [f64; 3],
+    /// How the legs' spin about their own axes is modelled; default
+    /// `"universal_joint"` (exact), `"neglected"` is the chapter's Eq. 7.
+    #[serde(default, skip_serializing_if = "LegSpin::is_universal_joint")]
+    pub leg_spin: LegSpin,
 }
 
 /// A rigid segment of a leg, validated, with derived inertias.
@@ -235,6 +239,13 @@ pub enum LegSpin {
     /// The chapter's Eq. 7: the spin is set to zero (`ω_iᵀ s_i = 0`) in the legs'
     /// angular velocities and their derivatives. An approximation; see `docs/dynamics.md`.
     Neglected,
+}
+
+impl LegSpin {
+    /// Whether this is the exact model (the default; robot files may leave it out).
+    pub fn is_universal_joint(&self) -> bool {
+        *self == LegSpin::UniversalJoint
+    }
 }
 
 /// A validated 6-UPS robot model. Build it with [`Robot::new`], [`Robot::from_json_str`]
@@ -373,7 +384,7 @@ impl Robot {
             platform_inertia,
             legs,
             gravity: Vector3::from(spec.gravity),
-            leg_spin: LegSpin::default(),
+            leg_spin: spec.leg_spin,
             spec,
         })
     }
@@ -438,6 +449,7 @@ impl Robot {
     /// Eq. 7 approximation).
     pub fn with_leg_spin(mut self, leg_spin: LegSpin) -> Self {
         self.leg_spin = leg_spin;
+        self.spec.leg_spin = leg_spin;
         self
     }
 
