@@ -23,7 +23,9 @@ pub mod trajectory;
 pub use atomic::write_atomic;
 pub use check::{DenseCheck, Extreme, Margins, NEAR_ZERO_DET_FRACTION, check, sample};
 pub use plan::{CostReport, OptimizerReport, Plan, Progress, Summary, plan};
-pub use problem::{Evaluation, Problem, SINGULAR_NODE_PENALTY, ViolationCounts};
+pub use problem::{
+    Evaluation, Problem, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY, ViolationCounts,
+};
 pub use task::{
     CostSpec, EnergyDefinition, LengthMeasure, Limits, Orientation, PenaltySpec, PenaltyStyle,
     Resolution, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,

@@ -15,6 +15,8 @@ use crate::task::{
 /// vertical leg): larger than any feasible cost of the chapter's problems by orders of
 /// magnitude, so a path through a singularity never wins.
 pub const SINGULAR_NODE_PENALTY: f64 = 1e9;
+/// Penalty per integration node where `det(Jacob)` has the opposite sign to the start.
+pub const SIGN_FLIP_NODE_PENALTY: f64 = 1e8;
 
 /// Counts of violated (segment, leg) pairs per constraint, and of bad nodes.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
@@ -418,33 +420,38 @@ impl Problem {
                 0.0
             }
         };
+        // Limits tightened by the node margin (see `Resolution::node_margin`).
+        let m = self.task.resolution.node_margin;
+        let (l_min, l_max) = (lim.l_min * (1.0 + m), lim.l_max * (1.0 - m));
+        let (ldot_max, lddot_max, f_max) = (
+            lim.ldot_max * (1.0 - m),
+            lim.lddot_max * (1.0 - m),
+            lim.f_max * (1.0 - m),
+        );
         let mut penalty = 0.0;
         for seg in &ext {
             for e in seg {
                 if !e.min_len.is_finite() {
                     continue; // every node of this segment failed; counted as singular
                 }
-                penalty += pen(w[0], lim.l_min - e.min_len, lim.l_max, &mut v.l_min);
-                penalty += pen(w[1], e.max_len - lim.l_max, lim.l_max, &mut v.l_max);
-                penalty += pen(
-                    w[2],
-                    e.max_ldot - lim.ldot_max,
-                    lim.ldot_max,
-                    &mut v.ldot_max,
-                );
+                penalty += pen(w[0], l_min - e.min_len, lim.l_max, &mut v.l_min);
+                penalty += pen(w[1], e.max_len - l_max, lim.l_max, &mut v.l_max);
+                penalty += pen(w[2], e.max_ldot - ldot_max, lim.ldot_max, &mut v.ldot_max);
                 penalty += pen(
                     w[3],
-                    e.max_lddot - lim.lddot_max,
+                    e.max_lddot - lddot_max,
                     lim.lddot_max,
                     &mut v.lddot_max,
                 );
-                penalty += pen(w[4], e.max_f - lim.f_max, lim.f_max, &mut v.f_max);
+                penalty += pen(w[4], e.max_f - f_max, lim.f_max, &mut v.f_max);
             }
         }
         penalty += v.singular_nodes as f64 * SINGULAR_NODE_PENALTY;
-        // A sign flip of det(Jacob) means the path crossed a singularity between nodes:
-        // ten force-limit violations' worth per node on the wrong side.
-        penalty += v.det_sign_flips as f64 * 10.0 * w[4].max(1.0);
+        // A node where det(Jacob) has the other sign lies beyond a singularity the path
+        // crossed between nodes: never acceptable, whatever the cost, so it is priced far
+        // above any cost or graded violation (but below a singular node), per node so
+        // that fewer such nodes is still better.
+        penalty += v.det_sign_flips as f64 * SIGN_FLIP_NODE_PENALTY;
         let pseudo_cost = cost + penalty;
         Evaluation {
             pseudo_cost: if pseudo_cost.is_nan() {

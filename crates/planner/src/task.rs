@@ -43,8 +43,12 @@ pub struct Task {
     /// Search box of the free control points.
     #[serde(default)]
     pub search: SearchSpec,
-    /// Particle swarm settings (`pso::Settings`; its own `seed` is overridden by `seed`).
-    #[serde(default = "default_optimizer")]
+    /// Particle swarm settings (`pso::Settings`; keys given override
+    /// [`default_optimizer`], the rest keep it; its own `seed` is overridden by `seed`).
+    #[serde(
+        default = "default_optimizer",
+        deserialize_with = "optimizer_over_defaults"
+    )]
     pub optimizer: pso::Settings,
     /// Random seed of the optimiser.
     #[serde(default)]
@@ -61,9 +65,31 @@ fn default_control_points() -> usize {
 pub fn default_optimizer() -> pso::Settings {
     pso::Settings {
         variant: pso::Variant::Spso2011,
-        velocity_clamp: pso::VelocityClamp::RangeFraction(0.2),
+        topology: pso::Topology::GrowingRing { neighbours: 3 },
+        velocity_clamp: pso::VelocityClamp::RangeFraction(0.1),
+        initial_velocity: pso::InitialVelocity::HalfDifference,
+        bound_handling: pso::BoundHandling::Reflect,
         ..pso::Settings::default()
     }
+}
+
+/// Reads `optimizer` as changes to [`default_optimizer`]: the keys given replace the
+/// planner's defaults, the others keep them (rather than falling back to
+/// `pso::Settings::default()`, which is the chapter's variant).
+fn optimizer_over_defaults<'de, D>(d: D) -> Result<pso::Settings, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    use serde::de::Error as _;
+    let given = serde_json::Value::deserialize(d)?;
+    let serde_json::Value::Object(given) = given else {
+        return Err(D::Error::custom("optimizer must be an object"));
+    };
+    let mut merged = serde_json::to_value(default_optimizer()).map_err(D::Error::custom)?;
+    if let serde_json::Value::Object(m) = &mut merged {
+        m.extend(given);
+    }
+    serde_json::from_value(merged).map_err(D::Error::custom)
 }
 
 /// Travel time `t_f − t_0` (with `t_0 = 0`).
@@ -214,6 +240,12 @@ pub struct Resolution {
     pub simpson_intervals: usize,
     /// Samples of the dense post-check and of the written trajectory (≥ 2).
     pub check_samples: usize,
+    /// Safety margin at the integration nodes, a fraction in `[0, 0.5)`: while
+    /// optimising, `l_min` is raised and `l_max`, `ldot_max`, `lddot_max`, `f_max` are
+    /// lowered by this fraction of themselves, so that an optimum pressed against a limit
+    /// at the nodes still meets the true limit between them (the dense post-check uses
+    /// the true limits).
+    pub node_margin: f64,
 }
 
 impl Default for Resolution {
@@ -221,6 +253,7 @@ impl Default for Resolution {
         Resolution {
             simpson_intervals: 8,
             check_samples: 2001,
+            node_margin: 0.05,
         }
     }
 }
@@ -420,6 +453,12 @@ impl Task {
             return Err(invalid(
                 "resolution.simpson_intervals",
                 format!("must be even and at least 2, got {}", r.simpson_intervals),
+            ));
+        }
+        if !(r.node_margin >= 0.0 && r.node_margin < 0.5) {
+            return Err(invalid(
+                "resolution.node_margin",
+                format!("must be in [0, 0.5), got {}", r.node_margin),
             ));
         }
         if r.check_samples < 2 {

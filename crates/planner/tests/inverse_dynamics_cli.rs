@@ -139,3 +139,33 @@ fn bad_input_names_the_problem_and_writes_nothing() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent.json"));
 }
+
+#[test]
+fn a_leg_along_its_joint_axis_names_row_and_leg_once() {
+    // Printed robot: a_4 = (0.3, 0.4, 0), b_4 = (0.2, 0.1, 0.1); with p = (0.1, 0.3, 0.5)
+    // and zero orientation leg 4 points straight up, along its U-joint's first axis.
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.csv");
+    let zeros = vec!["0"; 12].join(",");
+    let text = format!(
+        "{}\n0,1.2,0.15,0.5,0,0,0,{zeros}\n0.1,0.1,0.3,0.5,0,0,0,{zeros}\n",
+        INPUT_COLUMNS.join(",")
+    );
+    std::fs::write(&input, text).unwrap();
+    let out = dir.path().join("out.csv");
+    let o = stewart()
+        .arg("inverse-dynamics")
+        .arg("--robot")
+        .arg(robot_path())
+        .arg("--trajectory")
+        .arg(&input)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("row 2"), "{err}");
+    assert_eq!(err.matches("leg 4").count(), 1, "{err}");
+    assert!(!out.exists());
+}

@@ -301,3 +301,52 @@ fn task_defaults_are_the_chapters() {
     assert_eq!(t.optimizer.particles, 40);
     assert_eq!(t.optimizer.max_iterations, 350);
 }
+
+/// The chapter's constant-orientation minimum-force task as shipped, at a CI-sized budget
+/// (20 particles × 100 iterations instead of 40 × 350): the dense post-check finds the
+/// plan feasible and det(Jacob) never changes sign or comes near zero.
+#[test]
+fn shipped_minimum_force_task_yields_a_feasible_singularity_free_path() {
+    let shipped = root().join("data/tasks/force-constant.json");
+    let mut task: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&shipped).unwrap()).unwrap();
+    task["robot"] = root()
+        .join("data/robots/chapter.json")
+        .display()
+        .to_string()
+        .into();
+    task["optimizer"] = serde_json::json!({"particles": 20, "max_iterations": 100});
+    let dir = tempfile::tempdir().unwrap();
+    let path = write(dir.path(), "task.json", &task.to_string());
+    let out = dir.path().join("out");
+    let o = stewart()
+        .args(["plan", "--quiet", "--json", "--out"])
+        .arg(&out)
+        .arg(&path)
+        .output()
+        .unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(s["feasible"], true, "{s}");
+    let check = &s["check"];
+    assert_eq!(check["det_sign_changes"], 0);
+    assert_eq!(check["singular_samples"], 0);
+    // Off zero: the smallest |det| along the path is the start's (2.5e-5) or close to it,
+    // far above the 1e-3 relative near-zero threshold of the post-check.
+    let det_start = check["det_start"].as_f64().unwrap().abs();
+    assert!(
+        check["min_abs_det"]["value"].as_f64().unwrap() > 0.1 * det_start,
+        "{check}"
+    );
+    for (name, margin) in check["margins"].as_object().unwrap() {
+        assert!(margin.as_f64().unwrap() >= 0.0, "{name}: {margin}");
+    }
+    assert!(check["max_force"]["value"].as_f64().unwrap() <= 2500.0);
+    assert_eq!(s["t_f"], 20.0);
+}
