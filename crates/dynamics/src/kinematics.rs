@@ -24,6 +24,17 @@ pub struct LegGeometry {
     pub frame: Matrix3<f64>,
 }
 
+impl LegGeometry {
+    const EMPTY: LegGeometry = LegGeometry {
+        platform_point: Vector3::new(0.0, 0.0, 0.0),
+        vector: Vector3::new(0.0, 0.0, 0.0),
+        length: 0.0,
+        stroke: 0.0,
+        unit: Vector3::new(0.0, 0.0, 0.0),
+        frame: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+    };
+}
+
 /// Kinematic quantities of a pose: the output of [`Robot::kinematics`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Kinematics {
@@ -91,6 +102,18 @@ pub(crate) fn check_finite(v: &Vector6<f64>, what: &'static str) -> Result<(), D
 }
 
 impl Kinematics {
+    /// All zeros (identity frames): the starting point of `kinematics_into`.
+    pub(crate) const EMPTY: Kinematics = Kinematics {
+        x: Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        rotation: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        legs: [LegGeometry::EMPTY; 6],
+        jacobian: Matrix6::new(
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0,
+        ),
+    };
+
     /// Leg lengths `l_i`.
     pub fn lengths(&self) -> Vector6<f64> {
         Vector6::from_fn(|i, _| self.legs[i].length)
@@ -115,6 +138,7 @@ impl Kinematics {
         if min > 0.0 { max / min } else { f64::INFINITY }
     }
 
+    #[inline]
     pub(crate) fn leg_motion(
         &self,
         robot: &Robot,
@@ -184,19 +208,26 @@ impl Robot {
     /// # Errors
     /// [`DynamicsError::NonFinite`] for a non-finite pose; [`DynamicsError::LegFrame`]
     /// when a leg has zero length or is vertical (the universal joint's lock).
+    #[inline]
     pub fn kinematics(&self, x: &Vector6<f64>) -> Result<Kinematics, DynamicsError> {
+        let mut kin = Kinematics::EMPTY;
+        self.kinematics_into(x, &mut kin)?;
+        Ok(kin)
+    }
+
+    /// [`Robot::kinematics`] written into `kin` (the hot path fills a struct on its own
+    /// stack rather than moving 1.4 kB out through a `Result`).
+    #[inline]
+    pub(crate) fn kinematics_into(
+        &self,
+        x: &Vector6<f64>,
+        kin: &mut Kinematics,
+    ) -> Result<(), DynamicsError> {
         check_finite(x, "pose")?;
         let rotation = rotation_zyx(x[3], x[4], x[5]);
         let p = Vector3::new(x[0], x[1], x[2]);
-        let mut legs = [LegGeometry {
-            platform_point: Vector3::zeros(),
-            vector: Vector3::zeros(),
-            length: 0.0,
-            stroke: 0.0,
-            unit: Vector3::zeros(),
-            frame: Matrix3::identity(),
-        }; 6];
-        let mut jacobian = Matrix6::zeros();
+        kin.x = *x;
+        kin.rotation = rotation;
         for i in 0..6 {
             let rb = rotation * self.platform_points[i];
             let vector = p + rb - self.base[i];
@@ -209,10 +240,10 @@ impl Robot {
             let unit = vector / length;
             let moment = self.platform_points[i].cross(&(rotation.transpose() * unit));
             for c in 0..3 {
-                jacobian[(i, c)] = unit[c];
-                jacobian[(i, c + 3)] = moment[c];
+                kin.jacobian[(i, c)] = unit[c];
+                kin.jacobian[(i, c + 3)] = moment[c];
             }
-            legs[i] = LegGeometry {
+            kin.legs[i] = LegGeometry {
                 platform_point: rb,
                 vector,
                 length,
@@ -221,11 +252,6 @@ impl Robot {
                 frame,
             };
         }
-        Ok(Kinematics {
-            x: *x,
-            rotation,
-            legs,
-            jacobian,
-        })
+        Ok(())
     }
 }

@@ -73,6 +73,7 @@ struct LegInertia {
     m2: f64,
 }
 
+#[inline]
 fn leg_inertia(leg: &Leg, l1: f64) -> LegInertia {
     let k = &leg.constants;
     LegInertia {
@@ -85,17 +86,58 @@ fn leg_inertia(leg: &Leg, l1: f64) -> LegInertia {
 }
 
 /// LU-solve `Jacobᵀ f = w`, refusing near-singular `Jacob`.
+///
+/// Gaussian elimination with partial pivoting (the largest magnitude in each column, as
+/// nalgebra's `LU`), unrolled over a fixed 6×6 array: the same `U` diagonal, hence the
+/// same determinant and pivot ratio, at a fraction of the generic decomposition's cost.
+/// Returns `(f, det(Jacob), min |U_kk| / max |U_kk|)`.
+#[inline]
 fn solve_forces(
     jacobian: &Matrix6<f64>,
     w: &Vector6<f64>,
     x: &Vector6<f64>,
 ) -> Result<(Vector6<f64>, f64, f64), DynamicsError> {
-    let lu = jacobian.transpose().lu();
-    let det = lu.determinant();
-    let u = lu.u();
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    // a = Jacobᵀ, row-major: a[r][c] = Jacob[(c, r)].
+    let mut a = [[0.0f64; 6]; 6];
+    for (r, row) in a.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = jacobian[(c, r)];
+        }
+    }
+    let mut b = [w[0], w[1], w[2], w[3], w[4], w[5]];
+    let mut det = 1.0;
     for k in 0..6 {
-        let d = u[(k, k)].abs();
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for r in k + 1..6 {
+            let v = a[r][k].abs();
+            if v > best {
+                best = v;
+                p = r;
+            }
+        }
+        if p != k {
+            a.swap(p, k);
+            b.swap(p, k);
+            det = -det;
+        }
+        let pivot = a[k][k];
+        det *= pivot;
+        if pivot != 0.0 {
+            for r in k + 1..6 {
+                let m = a[r][k] / pivot;
+                if m != 0.0 {
+                    for c in k + 1..6 {
+                        a[r][c] -= m * a[k][c];
+                    }
+                    b[r] -= m * b[k];
+                }
+            }
+        }
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for (k, row) in a.iter().enumerate() {
+        let d = row[k].abs();
         lo = lo.min(d);
         hi = hi.max(d);
     }
@@ -109,7 +151,14 @@ fn solve_forces(
     if !(rcond >= DEFAULT_SINGULARITY_RCOND) {
         return Err(singular());
     }
-    let f = lu.solve(w).ok_or_else(singular)?;
+    let mut f = Vector6::zeros();
+    for k in (0..6).rev() {
+        let mut acc = b[k];
+        for c in k + 1..6 {
+            acc -= a[k][c] * f[c];
+        }
+        f[k] = acc / a[k][k];
+    }
     if f.iter().all(|v| v.is_finite()) {
         Ok((f, det, rcond))
     } else {
@@ -137,7 +186,9 @@ impl Robot {
     ) -> Result<InverseDynamics, DynamicsError> {
         check_finite(xd, "velocity")?;
         check_finite(xdd, "acceleration")?;
-        let kin = self.kinematics(x)?;
+        let mut kin = Kinematics::EMPTY;
+        self.kinematics_into(x, &mut kin)?;
+        let kin = &kin;
         let pm = PlatformMotion::new(x, xd);
         let gdd = Vector3::new(xdd[3], xdd[4], xdd[5]);
         let gd = Vector3::new(xd[3], xd[4], xd[5]);
@@ -344,5 +395,52 @@ impl Robot {
             .iter()
             .map(|b| -b.mass * self.gravity.dot(&b.com))
             .sum())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic, well-scrambled 6×6 matrix (no RNG dependency).
+    fn matrix(seed: u32) -> Matrix6<f64> {
+        Matrix6::from_fn(|r, c| {
+            let k = (seed as usize * 36 + r * 6 + c) as f64;
+            (k * 12.9898).sin() * 43.758 % 1.0
+                + if r == (c + seed as usize) % 6 {
+                    0.5
+                } else {
+                    0.0
+                }
+        })
+    }
+
+    #[test]
+    fn hand_unrolled_lu_matches_nalgebras() {
+        let x = Vector6::zeros();
+        for seed in 0..50 {
+            let j = matrix(seed);
+            let w = Vector6::from_fn(|r, _| (r as f64 + seed as f64).cos());
+            let lu = j.transpose().lu();
+            let diag: Vec<f64> = (0..6).map(|k| lu.u()[(k, k)].abs()).collect();
+            let want_rcond = diag.iter().copied().fold(f64::INFINITY, f64::min)
+                / diag.iter().copied().fold(0.0, f64::max);
+            let (f, det, rcond) = solve_forces(&j, &w, &x).unwrap();
+            let want = lu.solve(&w).unwrap();
+            // Same pivots and operations up to ordering: agreement to rounding.
+            assert!((f - want).norm() <= 1e-12 * want.norm().max(1.0), "{seed}");
+            assert!((det - lu.determinant()).abs() <= 1e-12 * det.abs().max(1e-300));
+            assert!((det - j.determinant()).abs() <= 1e-10 * det.abs());
+            assert!((rcond - want_rcond).abs() <= 1e-12 * want_rcond);
+        }
+        // A singular Jacob is refused, never turned into inf/NaN forces.
+        let mut s = matrix(3);
+        for c in 0..6 {
+            s[(5, c)] = s[(4, c)];
+        }
+        assert!(matches!(
+            solve_forces(&s, &Vector6::repeat(1.0), &x),
+            Err(DynamicsError::SingularJacobian { .. })
+        ));
     }
 }

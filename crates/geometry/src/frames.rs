@@ -151,6 +151,7 @@ pub fn universal_joint_frame(
 ///
 /// # Errors
 /// As [`universal_joint_frame`].
+#[inline]
 pub fn universal_joint_frame_matrix(
     direction: &Vector3<f64>,
 ) -> Result<Matrix3<f64>, GeometryError> {
@@ -161,8 +162,10 @@ pub fn universal_joint_frame_matrix(
         });
     }
     let u = direction / n;
-    let horiz = u.x.hypot(u.y);
-    if horiz < 1e-9 {
+    // `u` is a unit vector, so the plain square root cannot overflow (and is several
+    // times cheaper than `hypot`).
+    let horiz = (u.x * u.x + u.y * u.y).sqrt();
+    if !(horiz >= 1e-9) {
         return Err(GeometryError::UniversalJointLock {
             direction: [u.x, u.y, u.z],
         });
