@@ -300,6 +300,36 @@ fn task_defaults_are_the_chapters() {
     assert_eq!(t.penalty.weights, [5e5, 5e5, 5e5, 5e4, 5e4]);
     assert_eq!(t.optimizer.particles, 40);
     assert_eq!(t.optimizer.max_iterations, 350);
+    assert_eq!(t.optimizer, planner::default_optimizer());
+    assert_eq!(t.resolution.node_margin, 0.05);
+}
+
+#[test]
+fn partial_optimizer_settings_keep_the_planners_defaults() {
+    let t: Task = serde_json::from_str(
+        r#"{"robot": "r.json", "start": [1,0,1,0,0,0], "goal": [0,0,1,0,0,0],
+            "optimizer": {"particles": 12}}"#,
+    )
+    .unwrap();
+    let want = pso::Settings {
+        particles: 12,
+        ..planner::default_optimizer()
+    };
+    assert_eq!(t.optimizer, want);
+    // A key given replaces the default wholesale; unknown keys are still rejected.
+    let t: Task = serde_json::from_str(
+        r#"{"robot": "r.json", "start": [1,0,1,0,0,0], "goal": [0,0,1,0,0,0],
+            "optimizer": {"variant": "chapter", "topology": "global"}}"#,
+    )
+    .unwrap();
+    assert_eq!(t.optimizer.variant, pso::Variant::Chapter);
+    assert_eq!(t.optimizer.topology, pso::Topology::Global);
+    let err = serde_json::from_str::<Task>(
+        r#"{"robot": "r.json", "start": [1,0,1,0,0,0], "goal": [0,0,1,0,0,0],
+            "optimizer": {"particle": 12}}"#,
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("particle"), "{err}");
 }
 
 /// The chapter's constant-orientation minimum-force task as shipped, at a CI-sized budget
