@@ -9,6 +9,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod figures;
 mod json;
 mod pso_compare;
 mod signs;
@@ -31,6 +32,20 @@ enum Task {
         #[arg(long)]
         check: bool,
     },
+    /// Plan the chapter's examples with the shipped task files and write Figs. 3–9 and
+    /// the convergence plot (SVG, each with its CSV) and `summary.csv`.
+    Figures {
+        /// Output directory [default: `out/figures` under the workspace root].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Small optimiser budget (12 particles x 20 iterations) for CI; still checks
+        /// that every file is written.
+        #[arg(long)]
+        quick: bool,
+        /// Also rerun every plan with seeds 1..=N and write the spread to `seeds.csv`.
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        seeds: u64,
+    },
     /// Run the PSO comparison example of `stewart-pso` (a child `cargo run --release`).
     PsoCompare {
         /// Pass `--quick` to the example.
@@ -50,6 +65,9 @@ fn main() -> ExitCode {
     let result = match cli.task {
         Task::Signs { check } => signs::run(check),
         Task::PsoCompare { quick } => pso_compare::run(quick),
+        Task::Figures { out, quick, seeds } => {
+            figures::run(&figures::Options { out, quick, seeds })
+        }
     };
     match result {
         Ok(code) => code,
