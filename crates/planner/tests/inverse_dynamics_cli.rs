@@ -146,7 +146,7 @@ fn a_leg_along_its_joint_axis_names_row_and_leg_once() {
     // and zero orientation leg 4 points straight up, along its U-joint's first axis.
     let dir = tempfile::tempdir().unwrap();
     let input = dir.path().join("in.csv");
-    let zeros = vec!["0"; 12].join(",");
+    let zeros = ["0"; 12].join(",");
     let text = format!(
         "{}\n0,1.2,0.15,0.5,0,0,0,{zeros}\n0.1,0.1,0.3,0.5,0,0,0,{zeros}\n",
         INPUT_COLUMNS.join(",")
