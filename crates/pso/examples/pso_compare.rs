@@ -148,7 +148,7 @@ fn contenders() -> Vec<Contender> {
             },
         ),
         ours(
-            "ours Spso2011 global, v_max = 0.2·range (planner default)",
+            "ours Spso2011 global, v_max = 0.2·range (former planner default)",
             Settings {
                 variant: Variant::Spso2011,
                 velocity_clamp: VelocityClamp::RangeFraction(0.2),
