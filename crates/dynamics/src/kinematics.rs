@@ -165,7 +165,7 @@ impl Kinematics {
         // Spin of Rz(α)Ry(β) about its x axis: −sin β · α̇ = u_z α̇ with
         // α̇ = (u_x u̇_y − u_y u̇_x)/h², h² = u_x² + u_y². Since u̇ = (I − uuᵀ) v_B / l and
         // [−u_y, u_x, 0] ⊥ u, σ = kᵀ v_B with k = u_z [−u_y, u_x, 0] / (h² l).
-        let (spin_map, spin_map_dot) = match robot.leg_spin {
+        let (spin_map, spin_map_dot) = match robot.leg_spin() {
             LegSpin::UniversalJoint => {
                 let a = u.z / (horiz2 * l);
                 let adot = udot.z / (horiz2 * l)

@@ -259,7 +259,6 @@ pub struct Robot {
     pub(crate) platform_inertia: Matrix3<f64>,
     pub(crate) legs: [Leg; 6],
     pub(crate) gravity: Vector3<f64>,
-    pub(crate) leg_spin: LegSpin,
 }
 
 fn check_finite(field: &str, values: &[f64]) -> Result<(), RobotError> {
@@ -384,7 +383,6 @@ impl Robot {
             platform_inertia,
             legs,
             gravity: Vector3::from(spec.gravity),
-            leg_spin: spec.leg_spin,
             spec,
         })
     }
@@ -442,13 +440,12 @@ impl Robot {
 
     /// How leg spin is modelled.
     pub fn leg_spin(&self) -> LegSpin {
-        self.leg_spin
+        self.spec.leg_spin
     }
 
     /// The same robot with another leg-spin model (for comparing with the chapter's
     /// Eq. 7 approximation).
     pub fn with_leg_spin(mut self, leg_spin: LegSpin) -> Self {
-        self.leg_spin = leg_spin;
         self.spec.leg_spin = leg_spin;
         self
     }
