@@ -1,7 +1,7 @@
 //! `stewart inverse-dynamics` as a user runs it.
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use dynamics::Robot;
 use dynamics::nalgebra::Vector6;
@@ -19,6 +19,19 @@ fn stewart() -> Command {
     Command::new(env!("CARGO_BIN_EXE_stewart"))
 }
 
+/// `stewart inverse-dynamics --robot <printed robot> --trajectory INPUT --out OUT`.
+fn inverse_dynamics(input: &Path, out: &Path) -> Output {
+    stewart()
+        .args(["inverse-dynamics", "--robot"])
+        .arg(robot_path())
+        .arg("--trajectory")
+        .arg(input)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 /// A smooth motion around a well-conditioned pose, with exact derivatives.
 fn state(t: f64) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
     let c = Vector6::new(1.2, 0.15, 0.5, 0.05, -0.05, 0.1);
@@ -31,7 +44,7 @@ fn state(t: f64) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
     )
 }
 
-fn write_input(dir: &std::path::Path, rows: usize) -> PathBuf {
+fn write_input(dir: &Path, rows: usize) -> PathBuf {
     let mut text = INPUT_COLUMNS.join(",") + "\n";
     for k in 0..rows {
         let t = k as f64 * 0.1;
@@ -54,16 +67,8 @@ fn forces_match_the_library_and_columns_are_as_documented() {
     let dir = tempfile::tempdir().unwrap();
     let input = write_input(dir.path(), 11);
     let out = dir.path().join("out.csv");
-    let status = stewart()
-        .args(["inverse-dynamics", "--robot"])
-        .arg(robot_path())
-        .arg("--trajectory")
-        .arg(&input)
-        .arg("--out")
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    let o = inverse_dynamics(&input, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let robot = Robot::from_file(robot_path()).unwrap();
     let mut rdr = csv::Reader::from_path(&out).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
@@ -109,15 +114,7 @@ fn bad_input_names_the_problem_and_writes_nothing() {
         let input = dir.path().join("bad.csv");
         std::fs::write(&input, text).unwrap();
         let out = dir.path().join("never.csv");
-        let o = stewart()
-            .args(["inverse-dynamics", "--robot"])
-            .arg(robot_path())
-            .arg("--trajectory")
-            .arg(&input)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .unwrap();
+        let o = inverse_dynamics(&input, &out);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{expected}");
         assert!(
@@ -153,16 +150,7 @@ fn a_leg_along_its_joint_axis_names_row_and_leg_once() {
     );
     std::fs::write(&input, text).unwrap();
     let out = dir.path().join("out.csv");
-    let o = stewart()
-        .arg("inverse-dynamics")
-        .arg("--robot")
-        .arg(robot_path())
-        .arg("--trajectory")
-        .arg(&input)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = inverse_dynamics(&input, &out);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("row 2"), "{err}");
