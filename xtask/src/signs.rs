@@ -385,17 +385,8 @@ fn enumerate(setup: &Setup) -> Enumeration {
         clear_ends
             .par_iter()
             .filter_map(|&c| {
-                let robot = Robot::new(setup.spec(c)).ok()?;
-                let zero = Vector6::zeros();
-                let mut score = f64::INFINITY;
-                for x in [pose(0.0), pose(1.0)] {
-                    let id = robot.inverse_dynamics(&x, &zero, &zero).ok()?;
-                    if !(id.forces.amax() <= F_MAX) {
-                        return None;
-                    }
-                    score = score.min(1.0 / robot.kinematics(&x).ok()?.condition_number());
-                }
-                Some((c, score))
+                let (force, score) = static_ends(setup, c)?;
+                (force <= F_MAX).then_some((c, score))
             })
             .collect()
     });
@@ -444,14 +435,7 @@ fn enumerate(setup: &Setup) -> Enumeration {
         .collect();
     let z_min_force = z_clear
         .par_iter()
-        .filter_map(|&c| {
-            let robot = Robot::new(setup.spec(c)).ok()?;
-            let zero = Vector6::zeros();
-            [pose(0.0), pose(1.0)]
-                .iter()
-                .map(|x| Some(robot.inverse_dynamics(x, &zero, &zero).ok()?.forces.amax()))
-                .try_fold(0.0f64, |m, f| Some(m.max(f?)))
-        })
+        .filter_map(|&c| static_ends(setup, c).map(|(force, _)| force))
         .reduce_with(f64::min);
     let z_as_printed = (
         z_clear.len(),
@@ -467,6 +451,22 @@ fn enumerate(setup: &Setup) -> Enumeration {
         unfiltered_pick,
         ranked,
     }
+}
+
+/// Candidate `code` at rest at both ends, with the `dynamics` crate: the larger of the
+/// largest static actuator forces `max |f_i|` at `x_0` and `x_f` (N), and the smaller
+/// `1/cond(Jacob)` there (the selection score). `None` when the robot file does not
+/// validate or an end pose has no inverse dynamics.
+fn static_ends(setup: &Setup, code: u32) -> Option<(f64, f64)> {
+    let robot = Robot::new(setup.spec(code)).ok()?;
+    let zero = Vector6::zeros();
+    let (mut force, mut score) = (0.0f64, f64::INFINITY);
+    for x in [pose(0.0), pose(1.0)] {
+        // Finite by construction: inverse dynamics refuses to return inf/NaN forces.
+        force = force.max(robot.inverse_dynamics(&x, &zero, &zero).ok()?.forces.amax());
+        score = score.min(1.0 / robot.kinematics(&x).ok()?.condition_number());
+    }
+    Some((force, score))
 }
 
 /// Stage (b4) for one robot (see [`corridor`]).
