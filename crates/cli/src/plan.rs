@@ -80,9 +80,16 @@ fn summary_text(s: &planner::Summary, out: &Path) -> String {
         "plan: {} cost = {:.6e} (penalty {:.3e}), t_f = {:.3} s, seed {}",
         s.cost.kind, s.cost.value, s.cost.penalty, s.t_f, s.seed
     );
+    // The electrical energy exists only for robots with actuator data; it is the energy
+    // the `energy` and `mixed` costs use by default there, so it leads the line.
+    let electrical = s
+        .cost
+        .electrical_energy_j
+        .map(|e| format!("electrical energy {e:.1} J, "))
+        .unwrap_or_default();
     let _ = writeln!(
         t,
-        "  force integral {:.1} N s, actuator energy {:.1} J, literal energy {:.3} J",
+        "  force integral {:.1} N s, {electrical}mechanical energy {:.1} J, literal energy {:.3} J",
         s.cost.force_integral_ns, s.cost.actuator_energy_j, s.cost.literal_energy_j
     );
     let _ = writeln!(

@@ -154,6 +154,47 @@ fn plan_writes_outputs_and_is_deterministic_across_thread_counts() {
 }
 
 #[test]
+fn terminal_summary_names_the_electrical_energy_when_the_robot_has_actuator_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary_line = |robot: &str| {
+        let text =
+            small_task_json(r#", "refine": false"#).replace("chapter-as-printed.json", robot);
+        let task = write(dir.path(), &format!("{robot}.task.json"), &text);
+        let o = stewart()
+            .arg("plan")
+            .arg(&task)
+            .arg("--out")
+            .arg(dir.path().join(robot))
+            .output()
+            .unwrap();
+        assert!(o.status.code() == Some(0) || o.status.code() == Some(3));
+        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+        let line = stdout
+            .lines()
+            .find(|l| l.contains("force integral"))
+            .unwrap_or_else(|| panic!("no energy line in {stdout}"))
+            .to_owned();
+        let v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(robot).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        (line, v["cost"]["electrical_energy_j"].as_f64())
+    };
+    // chapter.json carries the servo-drive data: the line shows the summary's number.
+    let (line, e) = summary_line("chapter.json");
+    let e = e.expect("robot with actuator data reports electrical energy");
+    assert!(
+        line.contains(&format!("electrical energy {e:.1} J")),
+        "{line}"
+    );
+    assert!(line.contains("mechanical energy"), "{line}");
+    // The printed robot has none: no electrical figure, and the summary has none either.
+    let (line, e) = summary_line("chapter-as-printed.json");
+    assert_eq!(e, None);
+    assert!(!line.contains("electrical"), "{line}");
+}
+
+#[test]
 fn json_flag_prints_the_summary() {
     let dir = tempfile::tempdir().unwrap();
     let task = write(dir.path(), "t.json", &small_task_json(""));
