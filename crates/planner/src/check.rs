@@ -1,6 +1,7 @@
 //! Dense post-check of a planned trajectory: every limit, and `det(Jacob)` sign changes
 //! and near-zeros, on a grid much finer than the Simpson nodes.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::Problem;
@@ -94,28 +95,36 @@ fn worst(e: &mut Extreme, value: f64, leg: usize, t: f64, larger: bool) {
 
 /// Sample the decision's path at `n` uniform times and run the inverse dynamics at each.
 /// Returns the rows that succeeded and the number that failed.
+///
+/// The samples are evaluated in parallel (rayon) and collected in time order; each is a
+/// function of its own instant only, so the result is the same for any thread count.
 pub fn sample(problem: &Problem, decision: &[f64], n: usize) -> (Vec<EvaluatedRow>, usize) {
     let spline = problem.spline(decision);
     let dim = problem.dim();
-    let (mut p, mut v, mut a) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
     let tf = spline.tf();
-    let mut rows = Vec::with_capacity(n);
-    let mut failed = 0;
-    for k in 0..n {
-        let t = tf * k as f64 / (n - 1) as f64;
-        spline.position(t, &mut p).expect("t in range");
-        spline.velocity(t, &mut v).expect("t in range");
-        spline.acceleration(t, &mut a).expect("t in range");
-        let (x, xd, xdd) = problem.task_state(&p, &v, &a);
-        match problem.robot().inverse_dynamics(&x, &xd, &xdd) {
-            Ok(id) => rows.push(EvaluatedRow {
-                row: TrajectoryRow { t, x, xd, xdd },
-                id,
-            }),
-            Err(_) => failed += 1,
-        }
-    }
-    (rows, failed)
+    let evaluated: Vec<Option<EvaluatedRow>> = (0..n)
+        .into_par_iter()
+        .map_init(
+            || (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]),
+            |(p, v, a), k| {
+                let t = tf * k as f64 / (n - 1) as f64;
+                spline.position(t, p).expect("t in range");
+                spline.velocity(t, v).expect("t in range");
+                spline.acceleration(t, a).expect("t in range");
+                let (x, xd, xdd) = problem.task_state(p, v, a);
+                problem
+                    .robot()
+                    .inverse_dynamics(&x, &xd, &xdd)
+                    .ok()
+                    .map(|id| EvaluatedRow {
+                        row: TrajectoryRow { t, x, xd, xdd },
+                        id,
+                    })
+            },
+        )
+        .collect();
+    let failed = evaluated.iter().filter(|r| r.is_none()).count();
+    (evaluated.into_iter().flatten().collect(), failed)
 }
 
 /// Check sampled rows against the problem's limits.
@@ -233,5 +242,134 @@ pub fn check(problem: &Problem, rows: &[EvaluatedRow], failed: usize) -> DenseCh
         interference,
         det_refined: None,
         actuator,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Task;
+
+    /// The chapter's robot (joint limits, leg capsules, actuators: every part of the
+    /// dense check runs) on the minimum-force task's start and goal.
+    fn problem(extra: &str) -> Problem {
+        let robot =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/robots/chapter.json");
+        let text = format!(
+            r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0], "goal": [0.8, 0.1, 0.4, 0, 0, 0],
+                "time": {{"fixed": 20.0}}, "optimizer": {{"particles": 6, "max_iterations": 4}},
+                "refine": false{extra}}}"#,
+            robot.display()
+        );
+        let task: Task = crate::sanity::parse(&text).unwrap();
+        task.validate().unwrap();
+        let robot = dynamics::Robot::from_file(&task.robot).unwrap();
+        Problem::new(task, robot).unwrap()
+    }
+
+    /// A curved path through the search box (not the straight line: every leg moves).
+    fn decision(p: &Problem) -> Vec<f64> {
+        let b = p.bounds();
+        (0..b.dim())
+            .map(|k| b.lower()[k] + (0.3 + 0.1 * k as f64) * (b.upper()[k] - b.lower()[k]))
+            .collect()
+    }
+
+    fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(f)
+    }
+
+    #[test]
+    fn parallel_dense_check_is_the_sequential_one_for_any_thread_count() {
+        let p = problem("");
+        let d = decision(&p);
+        let n = 2001;
+        // The reference: one plain loop over the instants, as the check was written before
+        // it ran in parallel.
+        let spline = p.spline(&d);
+        let mut want = Vec::new();
+        for k in 0..n {
+            let t = spline.tf() * k as f64 / (n - 1) as f64;
+            let (mut a, mut b, mut c) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
+            spline.position(t, &mut a).unwrap();
+            spline.velocity(t, &mut b).unwrap();
+            spline.acceleration(t, &mut c).unwrap();
+            let (x, xd, xdd) = p.task_state(&a, &b, &c);
+            let id = p.robot().inverse_dynamics(&x, &xd, &xdd).unwrap();
+            want.push(EvaluatedRow {
+                row: TrajectoryRow { t, x, xd, xdd },
+                id,
+            });
+        }
+        let run = |threads| {
+            in_pool(threads, || {
+                let (rows, failed) = sample(&p, &d, n);
+                let mut c = check(&p, &rows, failed);
+                crate::constraints::apply_det_refinement(&p, &d, &mut c);
+                (rows, c)
+            })
+        };
+        let (rows1, check1) = run(1);
+        assert_eq!(rows1, want, "rows in time order, bit for bit");
+        assert!(check1.joints.is_some() && check1.interference.is_some());
+        assert!(check1.actuator.is_some() && check1.det_refined.is_some());
+        for threads in [2, 3] {
+            let (rows, c) = run(threads);
+            assert_eq!(rows, rows1, "{threads} threads");
+            assert_eq!(c, check1, "{threads} threads");
+        }
+    }
+
+    #[test]
+    fn plan_rows_are_output_samples_uniform_instants_and_the_check_keeps_its_density() {
+        let p = problem(r#", "resolution": {"check_samples": 301, "output_samples": 11}"#);
+        let plan = crate::plan(&p, |_| {}).unwrap();
+        assert_eq!(plan.check.samples, 301);
+        assert_eq!(plan.output_samples, 11);
+        assert_eq!(plan.rows.len(), 11);
+        let tf = plan.evaluation.travel_time;
+        assert_eq!(plan.rows[0].row.t, 0.0);
+        assert_eq!(plan.rows[10].row.t, tf);
+        for (k, r) in plan.rows.iter().enumerate() {
+            assert_eq!(r.row.t, tf * k as f64 / 10.0);
+        }
+        // The rows are the path's: the same as sampling the final decision directly.
+        assert_eq!(plan.rows, sample(&p, &plan.decision, 11).0);
+        let s = serde_json::to_value(plan.summary(&p)).unwrap();
+        assert_eq!(s["output_samples"], 11);
+        assert_eq!(s["check"]["samples"], 301);
+        // Equal densities: the check's own rows are written.
+        let p = problem(r#", "resolution": {"check_samples": 101, "output_samples": 101}"#);
+        let plan = crate::plan(&p, |_| {}).unwrap();
+        assert_eq!(plan.rows.len(), 101);
+        assert_eq!(plan.rows, sample(&p, &plan.decision, 101).0);
+    }
+
+    #[test]
+    fn output_samples_defaults_to_2001_and_is_validated_by_name() {
+        assert_eq!(problem("").task().resolution.output_samples, 2001);
+        let robot =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/robots/chapter.json");
+        for (n, problem) in [
+            (1, "must be at least 2, got 1"),
+            (0, "must be at least 2, got 0"),
+        ] {
+            let text = format!(
+                r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0], "goal": [0.8, 0.1, 0.4, 0, 0, 0],
+                    "resolution": {{"output_samples": {n}}}}}"#,
+                robot.display()
+            );
+            let e = crate::sanity::parse(&text)
+                .and_then(|t| t.validate())
+                .unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                format!("task field `resolution.output_samples`: {problem}")
+            );
+        }
     }
 }

@@ -15,6 +15,7 @@
 //!   a dip to zero (or a crossing and return) between two samples is found.
 
 use dynamics::nalgebra::Vector6;
+use rayon::prelude::*;
 use spline::RestToRestSpline;
 
 use crate::check::{DenseCheck, NEAR_ZERO_DET_FRACTION};
@@ -285,7 +286,20 @@ pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
     let ts: Vec<f64> = (0..n)
         .map(|k| t0 + (tf - t0) * k as f64 / (n - 1) as f64)
         .collect();
-    let vals: Vec<f64> = ts.iter().map(|&t| g(t)).collect();
+    // The samples in parallel (each a function of its instant only, collected in order:
+    // the same values for any thread count); the few golden-section searches below run
+    // sequentially.
+    let vals: Vec<f64> = ts
+        .par_iter()
+        .map_init(
+            || vec![0.0; dim],
+            |p, &t| {
+                spline.position(t, p).expect("t in range");
+                let (x, _, _) = problem.task_state(p, &zero, &zero);
+                det_signed(problem, &x, sign)
+            },
+        )
+        .collect();
     let threshold = NEAR_ZERO_DET_FRACTION * vals[0].abs().min(vals[n - 1].abs());
     let (mut best, mut best_t) = (f64::INFINITY, t0);
     let mut minima = 0;

@@ -10,6 +10,7 @@
 
 use dynamics::nalgebra::Vector6;
 use dynamics::{Kinematics, LEG_PAIRS, Robot};
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::problem::ViolationCounts;
@@ -411,6 +412,13 @@ pub struct InterferenceCheck {
     pub t: f64,
 }
 
+/// One sample's machine values for [`dense`]: joint angles (robots with joint limits) and
+/// leg clearances (robots with capsules).
+struct RowMachineValues {
+    joints: Option<[LegJointValues; 6]>,
+    clearances: Option<[Option<f64>; 15]>,
+}
+
 /// Dense check of the machine limits over the sampled rows; violations are appended.
 pub(crate) fn dense(
     robot: &Robot,
@@ -425,13 +433,28 @@ pub(crate) fn dense(
     });
     let mut inter: Option<InterferenceCheck> = None;
     let capsules = robot.has_capsules();
-    for r in rows {
-        let Ok(kin) = robot.kinematics(&r.row.x) else {
+    if joints.is_none() && !capsules {
+        return (None, None);
+    }
+    // The per-sample values (kinematics, joint angles, clearances) in parallel, collected
+    // in time order; the worst values are then folded in that order, as one sequential
+    // pass would: the same result for any thread count.
+    let per_row: Vec<Option<RowMachineValues>> = rows
+        .par_iter()
+        .map(|r| {
+            let kin = robot.kinematics(&r.row.x).ok()?;
+            Some(RowMachineValues {
+                joints: joints.is_some().then(|| joint_values(robot, &kin)),
+                clearances: capsules.then(|| robot.leg_clearances(&kin)),
+            })
+        })
+        .collect();
+    for (r, values) in rows.iter().zip(&per_row) {
+        let Some(values) = values else {
             continue;
         };
         let t = r.row.t;
-        if let Some(j) = &mut joints {
-            let vals = joint_values(robot, &kin);
+        if let (Some(j), Some(vals)) = (&mut joints, &values.joints) {
             for (i, v) in vals.iter().enumerate() {
                 let slots = [
                     &mut j.base_bend,
@@ -455,8 +478,8 @@ pub(crate) fn dense(
                 }
             }
         }
-        if capsules {
-            for (k, c) in robot.leg_clearances(&kin).iter().enumerate() {
+        if let Some(clearances) = &values.clearances {
+            for (k, c) in clearances.iter().enumerate() {
                 if let Some(c) = *c {
                     if inter.is_none_or(|w| c < w.value) {
                         let (i, j) = LEG_PAIRS[k];

@@ -19,8 +19,13 @@ pub struct Plan {
     pub evaluation: Evaluation,
     /// The dense post-check.
     pub check: DenseCheck,
-    /// The densely sampled trajectory with inverse dynamics.
+    /// The written trajectory with inverse dynamics: `resolution.output_samples` uniform
+    /// instants from 0 to `t_f` (rows where the inverse dynamics fail are left out, as in
+    /// the dense check); under the time-optimal timing, the re-timed check's rows.
     pub rows: Vec<EvaluatedRow>,
+    /// The uniform instants [`Plan::rows`] were sampled on (`summary.json`'s
+    /// `output_samples`, from which `stewart retime` takes its default rate).
+    pub output_samples: usize,
     /// Optimiser statistics.
     pub optimizer: OptimizerReport,
     /// Best pseudo-cost per iteration (iteration 0 = initial swarm).
@@ -78,10 +83,20 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
     settings.record_history = true;
     let max_iterations = settings.max_iterations;
     let guess = problem.straight_line_guess();
+    // The progress report's feasibility flag of the best point, evaluated again only when
+    // the best point moved (most iterations keep it): 351 serial evaluations otherwise.
+    let mut flagged: Option<(Vec<f64>, bool)> = None;
     let mut solver = pso::Solver::new(&settings, problem.bounds())
         .initial_guess(guess)
         .observer(|info: &pso::IterationInfo<'_>| {
-            let feasible = problem.evaluate(info.best_position).violations.is_clean();
+            let feasible = match &flagged {
+                Some((x, f)) if x.as_slice() == info.best_position => *f,
+                _ => {
+                    let f = problem.evaluate(info.best_position).violations.is_clean();
+                    flagged = Some((info.best_position.to_vec(), f));
+                    f
+                }
+            };
             progress(&Progress {
                 iteration: info.iteration,
                 max_iterations,
@@ -137,17 +152,25 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
     }
     let (problem, best) = (&rounds.problem, rounds.decision.clone());
     let evaluation = problem.evaluate(&best);
-    let (rows, check, timing) = match crate::timing::final_rows(problem, &best) {
+    let (rows, check, timing, output_samples) = match crate::timing::final_rows(problem, &best) {
         Some((rows, mut check, timing)) => {
             crate::constraints::apply_det_refinement(problem, &best, &mut check);
-            (rows, check, timing)
+            let n = check.samples;
+            (rows, check, timing, n)
         }
         None => {
-            let (rows, check) = match rounds.checked {
+            // The rounds' last dense check is of this decision: not repeated.
+            let (dense_rows, check) = match rounds.checked {
                 Some(c) => c,
                 None => crate::rounds::dense_check(problem, &best),
             };
-            (rows, check, None)
+            let n = problem.task().resolution.output_samples;
+            let rows = if n == check.samples {
+                dense_rows // the same instants
+            } else {
+                crate::check::sample(problem, &best, n).0
+            };
+            (rows, check, None, n)
         }
     };
     let spline = problem.spline(&best);
@@ -166,6 +189,7 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
         evaluation,
         check,
         rows,
+        output_samples,
         optimizer: OptimizerReport {
             evaluations: result.evaluations,
             iterations: result.iterations,
@@ -233,6 +257,9 @@ pub struct Summary {
     pub t_f: f64,
     /// The dense post-check: worst values and margins.
     pub check: DenseCheck,
+    /// Uniform instants of the rows of `trajectory.csv` (`resolution.output_samples`; the
+    /// check's samples under the time-optimal timing).
+    pub output_samples: usize,
     /// Violations at the Simpson nodes the optimiser saw.
     pub node_violations: crate::ViolationCounts,
     /// Optimiser statistics.
@@ -283,6 +310,7 @@ impl Plan {
             },
             t_f: self.timing.as_ref().map_or(e.travel_time, |t| t.t_f_after),
             check: self.check.clone(),
+            output_samples: self.output_samples,
             node_violations: e.violations,
             optimizer: self.optimizer.clone(),
             control_points: self.control_points.clone(),

@@ -156,6 +156,7 @@ impl SizeEstimate {
         }
         evaluations += crate::refine::budget(t);
         let samples = t.resolution.check_samples as f64;
+        let output = t.resolution.output_samples as f64;
         Self {
             memory_parts: vec![
                 (
@@ -168,6 +169,7 @@ impl SizeEstimate {
                 ),
                 ("optimizer.max_iterations", iterations * ITERATION_BYTES),
                 ("resolution.check_samples", samples * SAMPLE_BYTES),
+                ("resolution.output_samples", output * SAMPLE_BYTES),
                 ("control_points", t.control_points as f64 * 6.0 * 8.0 * 4.0),
             ],
             // Each evaluation runs the inverse dynamics at every node; the progress report
@@ -176,6 +178,7 @@ impl SizeEstimate {
             // then a dense check (and the continuous det test, kinematics only) of its best.
             evaluations: (evaluations + iterations) * nodes
                 + samples
+                + output
                 + t.resolution.constraint_rounds as f64
                     * ((crate::REOPT_PARTICLES * (crate::REOPT_ITERATIONS + 1)) as f64 * nodes
                         + samples),
@@ -273,6 +276,10 @@ mod tests {
                 "resolution.check_samples",
             ),
             (
+                r#", "resolution": {"output_samples": 2000000000}"#,
+                "resolution.output_samples",
+            ),
+            (
                 r#", "optimizer": {"particles": 1000000000000}"#,
                 "optimizer.particles",
             ),
@@ -309,13 +316,16 @@ mod tests {
         .unwrap();
         let e = SizeEstimate::of(&task("").unwrap(), 2);
         // The default task: 40 × 351 swarm and 2000 refinement evaluations of 45 nodes,
-        // plus 351, plus 20001 check samples, plus 8 rounds of 20 × 61 evaluations and a
-        // dense check each.
+        // plus 351, plus 20001 check samples and 2001 written rows, plus 8 rounds of
+        // 20 × 61 evaluations and a dense check each.
         assert_eq!(
             e.evaluations,
-            (40.0 * 351.0 + 2000.0 + 351.0) * 45.0 + 20001.0 + 8.0 * (20.0 * 61.0 * 45.0 + 20001.0)
+            (40.0 * 351.0 + 2000.0 + 351.0) * 45.0
+                + 20001.0
+                + 2001.0
+                + 8.0 * (20.0 * 61.0 * 45.0 + 20001.0)
         );
-        // 20001 rows of 1.5 kB (the written trajectory) dominate: about 31 MB.
+        // 20001 check rows of 1.5 kB dominate: about 31 MB (the 2001 written rows 3 MB).
         assert!(e.memory() < 40e6, "{}", e.memory());
     }
 

@@ -256,9 +256,13 @@ impl Default for PenaltySpec {
 pub struct Resolution {
     /// Simpson intervals per spline segment (even, ≥ 2).
     pub simpson_intervals: usize,
-    /// Samples of the dense post-check and of the written trajectory (≥ 2). Default
-    /// 20001.
+    /// Samples of the dense post-check (≥ 2). Default 20001.
     pub check_samples: usize,
+    /// Rows of the written trajectory (`trajectory.csv`, [`crate::Plan::rows`]): uniformly
+    /// spaced instants, the first at 0 and the last at `t_f` (≥ 2). Default 2001,
+    /// independent of `check_samples` (before this key the file had `check_samples`
+    /// rows). Under `"timing": "time-optimal"` the rows are the re-timed check's.
+    pub output_samples: usize,
     /// Safety margin at the integration nodes, a fraction in `[0, 0.5)`: while
     /// optimising, `l_min` is raised and `l_max`, `ldot_max`, `lddot_max`, `f_max` (and
     /// the machine's joint limits) are lowered by this fraction of themselves. A tuning
@@ -281,6 +285,7 @@ impl Default for Resolution {
         Resolution {
             simpson_intervals: 8,
             check_samples: 20001,
+            output_samples: DEFAULT_OUTPUT_SAMPLES,
             node_margin: DEFAULT_NODE_MARGIN,
             constraint_rounds: DEFAULT_CONSTRAINT_ROUNDS,
             point_margin: DEFAULT_POINT_MARGIN,
@@ -288,6 +293,8 @@ impl Default for Resolution {
     }
 }
 
+/// Default `resolution.output_samples`: rows of the written trajectory.
+pub const DEFAULT_OUTPUT_SAMPLES: usize = 2001;
 /// Largest accepted `resolution.constraint_rounds`.
 pub const MAX_CONSTRAINT_ROUNDS: usize = 50;
 /// Default `resolution.node_margin` (measured in docs/planner.md).
@@ -560,6 +567,12 @@ impl Task {
             return Err(invalid(
                 "resolution.check_samples",
                 format!("must be at least 2, got {}", r.check_samples),
+            ));
+        }
+        if r.output_samples < 2 {
+            return Err(invalid(
+                "resolution.output_samples",
+                format!("must be at least 2, got {}", r.output_samples),
             ));
         }
         let s = &self.search;

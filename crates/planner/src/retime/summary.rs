@@ -34,8 +34,10 @@ pub struct PlanSummary {
     pub control_points: Vec<Vec<f64>>,
     /// The plan's travel time, s.
     pub t_f: f64,
-    /// Rows of the plan's `trajectory.csv` (`check.samples`; the task's
-    /// `resolution.check_samples` if the summary has none).
+    /// Uniform instants of the plan's `trajectory.csv` rows: the summary's
+    /// `output_samples`; for a summary written before that key, `check.samples` (such
+    /// plans wrote one row per check sample); the task's `resolution.output_samples` if
+    /// the summary has neither.
     pub samples: u64,
 }
 
@@ -124,11 +126,17 @@ impl PlanSummary {
                 "does not match the task's decision vector",
             ));
         }
-        let samples = match summary.pointer("/check/samples") {
-            None => task.resolution.check_samples as u64,
-            Some(v) => v
+        let samples = match (
+            summary.get("output_samples"),
+            summary.pointer("/check/samples"),
+        ) {
+            (Some(v), _) => v
+                .as_u64()
+                .ok_or_else(|| bad("output_samples", "expected a non-negative integer"))?,
+            (None, Some(v)) => v
                 .as_u64()
                 .ok_or_else(|| bad("check.samples", "expected a non-negative integer"))?,
+            (None, None) => task.resolution.output_samples as u64,
         };
         Ok(Self {
             decision,
@@ -138,8 +146,8 @@ impl PlanSummary {
         })
     }
 
-    /// The plan's row spacing as a rate, Hz: `(samples − 1) / t_f` (the default output
-    /// rate of a re-timing).
+    /// The plan's written row spacing as a rate, Hz: `(samples − 1) / t_f` (the default
+    /// output rate of a re-timing).
     pub fn rate_hz(&self) -> f64 {
         (self.samples.max(2) - 1) as f64 / self.t_f
     }

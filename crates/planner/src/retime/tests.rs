@@ -257,11 +257,26 @@ fn plan_summary_gives_the_decision_and_the_plans_rate() {
     assert_eq!(options.rate_hz, plan.rate_hz());
     assert_eq!((options.grid, options.smooth), (300, Some(0.1)));
     assert_eq!(plan.options(300, Some(250.0), None).rate_hz, 250.0);
-    // Without check.samples: the task's resolution.
+    // A summary with `output_samples` (the rows written, since the key exists): the rate
+    // follows the written rows, not the check's density.
+    let mut s = time_summary();
+    s["output_samples"] = serde_json::json!(501);
+    let plan = PlanSummary::from_json(&problem, &s).unwrap();
+    assert_eq!(plan.samples, 501);
+    assert_eq!(plan.rate_hz(), 500.0 / 4.376875774199198);
+    assert_eq!(plan.options(300, None, None).rate_hz, plan.rate_hz());
+    s["output_samples"] = serde_json::json!("many");
+    let e = PlanSummary::from_json(&problem, &s).unwrap_err();
+    assert_eq!(e.field, "output_samples");
+    // Without either: the task's written rows.
     let mut s = time_summary();
     s.as_object_mut().unwrap().remove("check");
     let plan = PlanSummary::from_json(&problem, &s).unwrap();
-    assert_eq!(plan.samples, problem.task().resolution.check_samples as u64);
+    assert_eq!(
+        plan.samples,
+        problem.task().resolution.output_samples as u64
+    );
+    assert_eq!(plan.samples, 2001);
 }
 
 #[test]
