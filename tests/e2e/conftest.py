@@ -61,7 +61,7 @@ def exact_plan(tmp_path_factory):
         robot="robot.json",
         goal=TEST_GOAL,
         time={"fixed": 5.0},
-        resolution={"check_samples": 501},
+        resolution={"check_samples": 501, "output_samples": 501},
         # The start/goal box the replay bounds were measured with (docs/mujoco.md): the
         # workspace box lets this 12 x 30 swarm end on a more aggressive path, whose
         # forces, linearly interpolated between the 501 rows, track it less well. The

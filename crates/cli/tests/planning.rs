@@ -134,8 +134,11 @@ fn plan_writes_outputs_and_is_deterministic_across_thread_counts() {
     assert_eq!(c1, c2);
     assert_eq!(s1["seed"], 3);
     assert_eq!(s1["optimizer"]["evaluations"], 12 * 16);
-    // `resolution.check_samples` defaults to 20001 rows (2001 before the continuous checks).
-    assert_eq!(c1.lines().count(), 20001 + 1);
+    // `resolution.output_samples` defaults to 2001 rows (the check's 20001 samples were
+    // written before the key); the summary says how many instants.
+    assert_eq!(c1.lines().count(), 2001 + 1);
+    assert_eq!(s1["output_samples"], 2001);
+    assert_eq!(s1["check"]["samples"], 20001);
     // --seed overrides the task's seed and changes the search.
     let out = dir.path().join("seed9");
     let o = stewart()

@@ -311,3 +311,34 @@ fn smooth_option_costs_time_and_is_reported() {
             < sm["max_sddot_step_optimal"].as_f64().unwrap()
     );
 }
+
+#[test]
+fn default_rate_follows_the_written_rows_not_the_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = time_plan(dir.path());
+    // A plan summary since `resolution.output_samples`: 401 rows written, 20001 checked.
+    let path = plan.join("summary.json");
+    let mut s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    s["output_samples"] = 401.into();
+    s["check"]["samples"] = 20001.into();
+    std::fs::write(&path, s.to_string()).unwrap();
+    let out = dir.path().join("out");
+    let st = stewart()
+        .args(["retime", plan.to_str().unwrap(), "--task"])
+        .arg(task())
+        .args(["--out", out.to_str().unwrap(), "--grid", "100"])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.code() == Some(0) || st.status.code() == Some(3),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        r["timing"]["rate_hz"].as_f64().unwrap(),
+        400.0 / 4.376875774199198
+    );
+}

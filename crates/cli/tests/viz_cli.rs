@@ -40,7 +40,7 @@ fn small_plan(dir: &Path) -> (PathBuf, PathBuf) {
         .to_string()
         .into();
     task["optimizer"] = serde_json::json!({"particles": 6, "max_iterations": 4});
-    task["resolution"] = serde_json::json!({"check_samples": 201});
+    task["resolution"] = serde_json::json!({"check_samples": 201, "output_samples": 201});
     let task_path = dir.join("task.json");
     std::fs::write(&task_path, task.to_string()).unwrap();
     let plan = dir.join("plan");

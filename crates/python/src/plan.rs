@@ -13,7 +13,7 @@ use crate::json::{load_problem, to_python};
 /// named arrays are copies of its column blocks.
 #[pyclass(name = "PlanResult", module = "stewart", frozen)]
 pub(crate) struct PlanResult {
-    /// `(M, 44)` array, the rows of `trajectory.csv` (M = `resolution.check_samples`).
+    /// `(M, 44)` array, the rows of `trajectory.csv` (M = `resolution.output_samples`).
     #[pyo3(get)]
     trajectory: Py<PyAny>,
     /// Column names of `trajectory` (`t, px, ..., f6, detj`).

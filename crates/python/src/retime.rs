@@ -107,7 +107,7 @@ fn plan_summary(plan: &Bound<'_, PyAny>) -> PyResult<(serde_json::Value, Option<
 /// `plan`: a `PlanResult` of `stewart.plan`, or a plan directory (its `summary.json` is
 /// read, as by `stewart retime PLAN_DIR`). `task`: the plan's task, a path or a dict as in
 /// `plan()`. `grid`: intervals of the path parameter (>= 2); `rate`: output sampling rate,
-/// Hz (default: the plan's own row spacing, `(check.samples - 1) / t_f`); `smooth`: the
+/// Hz (default: the plan's written row spacing, `(output_samples - 1) / t_f`); `smooth`: the
 /// smooth option's window in `s`, `0 < smooth <= 0.5` (default: the bang-bang optimum).
 /// The GIL is released while solving. Raises `RetimeError` naming the option or the summary
 /// field, `TaskError` / `RobotError` for the task, `DynamicsError` for a singular path.

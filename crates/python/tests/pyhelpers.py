@@ -11,8 +11,8 @@ ROBOT = REPO / "data" / "robots" / "chapter.json"
 TASKS = REPO / "data" / "tasks"
 
 # A CI budget: enough for the optimiser to move (several iterations of a swarm), far below
-# the chapter's 40 x 350 so that a plan takes milliseconds; 201 dense samples keep the
-# trajectory arrays and CSVs small.
+# the chapter's 40 x 350 so that a plan takes milliseconds; 201 dense-check samples and
+# 201 written rows keep the check fast and the trajectory arrays and CSVs small.
 CI_OPTIMIZER = {"particles": 12, "max_iterations": 15}
 CI_SAMPLES = 201
 
@@ -24,6 +24,7 @@ def ci_task(name: str, **overrides) -> dict:
     task["robot"] = str((TASKS / task["robot"]).resolve())
     task["optimizer"] = dict(CI_OPTIMIZER)
     task.setdefault("resolution", {})["check_samples"] = CI_SAMPLES
+    task["resolution"]["output_samples"] = CI_SAMPLES
     task.update(copy.deepcopy(overrides))
     return task
 

@@ -106,8 +106,8 @@ def test_retimed_is_faster_and_sampled_at_the_plans_rate(planned):
     assert s["t_f"] == s["timing"]["t_f_after"] < plan_tf
     assert res.feasible == s["feasible"]
     assert res.feasible, s["violations"]
-    # Default rate: the plan's row spacing.
-    rate = (planned["summary"]["check"]["samples"] - 1) / plan_tf
+    # Default rate: the spacing of the plan's written rows.
+    rate = (planned["summary"]["output_samples"] - 1) / plan_tf
     assert s["timing"]["rate_hz"] == rate
     # Rows at k / rate, then one at t_f; the last row is the goal at rest.
     n = len(res.t)
@@ -183,7 +183,7 @@ def edited_summary_dir(planned, name, edit):
         ("bad-cp", lambda s: s["control_points"][4].pop(), "`control_points[4]`"),
         ("moved-start", lambda s: s["control_points"][0].__setitem__(0, 1.5),
          "`control_points[0]`"),
-        ("bad-samples", lambda s: s["check"].__setitem__("samples", "many"), "`check.samples`"),
+        ("bad-samples", lambda s: s.__setitem__("output_samples", "many"), "`output_samples`"),
     ],
 )
 def test_bad_summary_names_the_field(name, edit, field, planned, stewart_bin, tmp_path):

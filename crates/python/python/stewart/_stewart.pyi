@@ -133,7 +133,7 @@ class Robot:
 class PlanResult:
     """A finished plan (what ``stewart plan`` writes, as arrays and a dict).
 
-    ``M`` is the task's ``resolution.check_samples`` (default 20001)."""
+    ``M`` is the task's ``resolution.output_samples`` (default 2001)."""
 
     @property
     def trajectory(self) -> _F64:
@@ -264,7 +264,7 @@ def retime(
     result. ``task`` is the plan's task, a path or a dict as for :func:`plan`. ``grid``:
     intervals of the path parameter ``s`` (>= 2; intervals that exceed a limit inside are
     halved). ``rate``: output sampling rate, Hz (default: the plan's row spacing,
-    ``(check.samples - 1) / t_f``). ``smooth``: the smooth option's window in ``s``,
+    ``(output_samples - 1) / t_f``). ``smooth``: the smooth option's window in ``s``,
     ``0 < smooth <= 0.5``: average ``sdot²`` over it, then slow down just enough to keep
     the limits (default: the bang-bang optimum). The GIL is released while solving.
 
