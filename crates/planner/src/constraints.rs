@@ -33,13 +33,26 @@ const GOLDEN_ITERATIONS: usize = 40;
 /// maxima; later rounds add more if they are still needed.
 const INSTANTS_PER_LIMIT_AND_LEG: usize = 3;
 
+/// Which limits [`point_penalty`] prices at the constraint points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum PointLimits {
+    /// Every limit, on the spline's own (uniform) clock.
+    All,
+    /// Only those that depend on the path and not on its timing: lengths, `det(Jacob)`,
+    /// joint angles and leg interference (the time-optimal option prices the rest by
+    /// adding the points to its timing grid).
+    Geometric,
+}
+
 /// The penalty of the problem's constraint points for the path `spline`, with their
 /// violations counted into `v` (the same counters as the nodes').
 pub(crate) fn point_penalty(
     problem: &Problem,
     spline: &RestToRestSpline,
+    which: PointLimits,
     v: &mut ViolationCounts,
 ) -> f64 {
+    let geometric = which == PointLimits::Geometric;
     let points = problem.constraint_points();
     if points.is_empty() {
         return 0.0;
@@ -79,6 +92,11 @@ pub(crate) fn point_penalty(
                 LengthMeasure::Stroke => robot.legs()[i].upper_length,
             };
             let l = id.lengths[i] - off;
+            if geometric {
+                // Zero rate, acceleration and force are within every limit: lengths only.
+                LegExtremes::of(l, 0.0, 0.0, 0.0).add_penalties(task, tight, &mut total, v);
+                continue;
+            }
             LegExtremes::of(l, id.rates[i], id.accelerations[i], id.forces[i])
                 .add_penalties(task, tight, &mut total, v);
             if let Some(acts) = robot.actuators() {
@@ -118,12 +136,31 @@ fn positive_local_maxima(values: &[f64], keep: usize) -> Vec<usize> {
 /// and leg, up to [`INSTANTS_PER_LIMIT_AND_LEG`] local maxima of the violation; the worst
 /// instant of each violated joint-angle kind and of leg interference; and the refined
 /// minimum of `sign·det` when it is too small.
+#[cfg(test)]
 pub(crate) fn violating_instants(
     problem: &Problem,
     rows: &[EvaluatedRow],
     check: &DenseCheck,
     tf: f64,
 ) -> Vec<f64> {
+    let to_s = |t: f64| if tf > 0.0 { t / tf } else { 0.0 };
+    violating_instants_with(problem, rows, check, PointLimits::All, to_s)
+}
+
+/// [`violating_instants`] for rows on any clock: `to_s` maps a row's time to the path
+/// parameter `s` (the time-optimal option's rows are not on `t = s·t_f`). With
+/// [`PointLimits::Geometric`] only the limits that do not depend on the timing give
+/// instants: a time-optimal timing runs along its rate, acceleration and force limits by
+/// design (each one near-violated everywhere), and the final re-timing's interval
+/// refinement keeps those, not the points.
+pub(crate) fn violating_instants_with(
+    problem: &Problem,
+    rows: &[EvaluatedRow],
+    check: &DenseCheck,
+    which: PointLimits,
+    to_s: impl Fn(f64) -> f64,
+) -> Vec<f64> {
+    let geometric = which == PointLimits::Geometric;
     let lim = problem.task().limits;
     let robot = problem.robot();
     let mut out = Vec::new();
@@ -151,7 +188,8 @@ pub(crate) fn violating_instants(
                 .collect(),
             rows.iter().map(|r| r.id.forces[i].abs() - f_max).collect(),
         ];
-        for s in &series {
+        // Lengths only (the first two series) when the timing's limits are not wanted.
+        for s in series.iter().take(if geometric { 2 } else { 5 }) {
             out.extend(
                 positive_local_maxima(s, INSTANTS_PER_LIMIT_AND_LEG)
                     .into_iter()
@@ -161,7 +199,7 @@ pub(crate) fn violating_instants(
         // The actuator's force-speed envelope (robots with actuator data): a pointwise
         // limit like f_max, so its peaks become points too. The RMS (thermal) limit is an
         // integral over the whole motion and is priced at the Simpson nodes only.
-        if let Some(acts) = robot.actuators() {
+        if let (Some(acts), false) = (robot.actuators(), geometric) {
             let a = &acts[i];
             let excess: Vec<f64> = rows
                 .iter()
@@ -234,13 +272,7 @@ pub(crate) fn violating_instants(
     let half = 0.5 / (problem.n_segments() * problem.task().resolution.simpson_intervals) as f64;
     let mut s: Vec<f64> = out
         .into_iter()
-        .map(|t| {
-            if tf > 0.0 {
-                (t / tf).clamp(0.0, 1.0)
-            } else {
-                0.0
-            }
-        })
+        .map(|t| to_s(t).clamp(0.0, 1.0))
         .flat_map(|s| [s - half, s, s + half])
         .filter(|s| (0.0..=1.0).contains(s))
         .collect();

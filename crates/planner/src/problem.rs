@@ -647,7 +647,12 @@ impl Problem {
         // above any cost or graded violation (but below a singular node), per node so
         // that fewer such nodes is still better.
         penalty += v.det_sign_flips as f64 * SIGN_FLIP_NODE_PENALTY;
-        penalty += crate::constraints::point_penalty(self, &spline, &mut v);
+        penalty += crate::constraints::point_penalty(
+            self,
+            &spline,
+            crate::constraints::PointLimits::All,
+            &mut v,
+        );
         let pseudo_cost = cost + penalty;
         Evaluation {
             pseudo_cost: if pseudo_cost.is_nan() {

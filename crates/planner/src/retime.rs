@@ -142,11 +142,25 @@ pub(crate) fn path_point(
     s: f64,
     buf: &mut [Vec<f64>; 3],
 ) -> Result<PathPoint, RetimeError> {
+    path_point_with_kinematics(problem, path, s, buf, &mut dynamics::Kinematics::default())
+}
+
+/// [`path_point`] that also hands back the kinematics at the pose in `kin` (for the
+/// machine limits, without computing them again).
+pub(crate) fn path_point_with_kinematics(
+    problem: &Problem,
+    path: &RestToRestSpline,
+    s: f64,
+    buf: &mut [Vec<f64>; 3],
+    kin: &mut dynamics::Kinematics,
+) -> Result<PathPoint, RetimeError> {
     let (x, dx, ddx) = geometry(problem, path, s, buf);
     let robot = problem.robot();
     let z = Vector6::zeros();
     let fail = |source| RetimeError::Singular { s, source };
-    let rest = robot.inverse_dynamics(&x, &z, &z).map_err(fail)?;
+    let rest = robot
+        .inverse_dynamics_with_kinematics(&x, &z, &z, kin)
+        .map_err(fail)?;
     let accel = robot.inverse_dynamics(&x, &z, &dx).map_err(fail)?;
     let speed = robot.inverse_dynamics(&x, &dx, &ddx).map_err(fail)?;
     Ok(PathPoint {
@@ -266,10 +280,20 @@ pub(crate) fn timing_problem(
     points: &[PathPoint],
     margin: f64,
 ) -> Result<topp::Problem, RetimeError> {
+    timing_problem_with(problem, grid, points, |_| margin)
+}
+
+/// [`timing_problem`] with a margin per grid point (`margin(j)` for point `j`).
+pub(crate) fn timing_problem_with(
+    problem: &Problem,
+    grid: &[f64],
+    points: &[PathPoint],
+    margin: impl Fn(usize) -> f64,
+) -> Result<topp::Problem, RetimeError> {
     let mut cons = Vec::with_capacity(points.len() * CONSTRAINTS_PER_POINT);
     let mut x_max = Vec::with_capacity(points.len());
-    for pt in points {
-        push_constraints(problem, pt, margin, &mut cons, &mut x_max);
+    for (j, pt) in points.iter().enumerate() {
+        push_constraints(problem, pt, margin(j), &mut cons, &mut x_max);
     }
     topp::Problem::new(grid.to_vec(), cons, x_max).map_err(timing_error)
 }
@@ -585,7 +609,7 @@ pub fn check_intervals(
 }
 
 mod report;
-pub use report::TimingReport;
+pub use report::{TimingCandidate, TimingReport};
 mod summary;
 pub use summary::{PlanSummary, PlanSummaryError, RetimeSummary};
 mod smooth;

@@ -8,9 +8,11 @@
 //! replace it: today a short particle swarm in a box around the incumbent, seeded with
 //! the incumbent (so it never returns a worse pseudo-cost under the augmented problem).
 //!
-//! Under `"timing": "time-optimal"` the rounds do not run (the final plan is re-timed and
-//! checked by [`crate::retime`], whose rows are not on the uniform clock the constraint
-//! points are defined on); the continuous singularity test still applies.
+//! The constraint points are path parameters `s`; under the uniform clock they are the
+//! fractions `t/t_f`. Under `"timing": "time-optimal"` the rounds work from the dense
+//! check of the final timing (its rows' times mapped back to `s`), and the points are
+//! priced by `timing.rs`: lengths, `det`, joints and interference at the points as here,
+//! the timing's limits by adding the points to each candidate's timing grid.
 
 use serde::Serialize;
 
@@ -38,7 +40,8 @@ pub struct RoundsReport {
     pub rounds: usize,
     /// The rounds allowed (`resolution.constraint_rounds`).
     pub max_rounds: usize,
-    /// The constraint points in use at the end, as fractions `t/t_f` of the travel time.
+    /// The constraint points in use at the end, as path parameters `s` (under the uniform
+    /// clock the fractions `t/t_f` of the travel time).
     pub points: Vec<f64>,
     /// Whether the dense check was clean before the first round and after each round.
     pub feasible_after: Vec<bool>,
@@ -71,7 +74,7 @@ pub struct RoundsOutcome {
     pub problem: Problem,
     /// The final decision.
     pub decision: Vec<f64>,
-    /// Its dense-check rows and check (`None` under the time-optimal timing).
+    /// Its dense-check rows and check (under the time-optimal timing, of its final timing).
     pub checked: Option<(Vec<EvaluatedRow>, DenseCheck)>,
     /// What happened.
     pub report: RoundsReport,
@@ -97,19 +100,10 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         skipped: None,
         global_restart: None,
     };
-    if let crate::TimingSpec::TimeOptimal(_) = problem.task().timing {
-        report.skipped =
-            Some("timing is time-optimal (the rounds work on the uniform clock)".into());
-        return RoundsOutcome {
-            problem: problem.clone(),
-            decision: incumbent,
-            checked: None,
-            report,
-        };
-    }
     let mut current = problem.clone();
     let mut decision = incumbent;
-    let mut checked = dense_check(&current, &decision);
+    let (rows, c, mut clock) = crate::timing::rounds_check(&current, &decision);
+    let mut checked = (rows, c);
     report.feasible_after.push(checked.1.feasible);
     // Points the problem already carries (a restart after earlier rounds) stay in use.
     let mut points: Vec<f64> = problem.constraint_points().to_vec();
@@ -117,8 +111,17 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         if checked.1.feasible {
             break;
         }
-        let tf = current.travel_time(&decision);
-        let new = crate::constraints::violating_instants(&current, &checked.0, &checked.1, tf);
+        let which = match clock {
+            crate::timing::Clock::Timed(..) => crate::constraints::PointLimits::Geometric,
+            crate::timing::Clock::Uniform(_) => crate::constraints::PointLimits::All,
+        };
+        let new = crate::constraints::violating_instants_with(
+            &current,
+            &checked.0,
+            &checked.1,
+            which,
+            |t| clock.s_at(t),
+        );
         if new.is_empty() {
             break; // nothing to add that the penalties could see (e.g. singular samples only)
         }
@@ -134,7 +137,8 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         report.evaluations += evals;
         report.rounds += 1;
         decision = next;
-        checked = dense_check(&current, &decision);
+        let (rows, c, next_clock) = crate::timing::rounds_check(&current, &decision);
+        (checked, clock) = ((rows, c), next_clock);
         report.feasible_after.push(checked.1.feasible);
     }
     report.points = points;

@@ -53,7 +53,19 @@ pub struct TimeOptimalOptions {
     /// The smooth option for the final plan (window in `s`, see
     /// [`crate::retime::RetimeOptions::smooth`]); the swarm scores the bang-bang optimum.
     pub smooth: Option<f64>,
+    /// Mixed cost: levels of `ṡ` of the final plan's mixed-cost-optimal timing
+    /// (dynamic programming, `timing/mixed.rs`); 0 = not used.
+    pub mixed_levels: usize,
+    /// Mixed cost: grid intervals of that dynamic programme.
+    pub mixed_grid: usize,
 }
+
+/// Default `mixed_levels`: 80 levels of `ṡ` put the uniform clock's own level (always
+/// added) among steps of 1.3 % of the fastest speed.
+pub(crate) const DEFAULT_MIXED_LEVELS: usize = 80;
+/// Default `mixed_grid`: 200 intervals (the programme's `N·K²` steps take about a tenth
+/// of a second at the default levels).
+pub(crate) const DEFAULT_MIXED_GRID: usize = 200;
 
 impl Default for TimeOptimalOptions {
     fn default() -> Self {
@@ -61,6 +73,8 @@ impl Default for TimeOptimalOptions {
             grid: 150,
             final_grid: 1000,
             smooth: None,
+            mixed_levels: DEFAULT_MIXED_LEVELS,
+            mixed_grid: DEFAULT_MIXED_GRID,
         }
     }
 }
@@ -119,10 +133,17 @@ pub(crate) fn validate(task: &Task) -> Result<(), TaskError> {
     for (name, v) in [
         ("timing.time-optimal.grid", o.grid),
         ("timing.time-optimal.final_grid", o.final_grid),
+        ("timing.time-optimal.mixed_grid", o.mixed_grid),
     ] {
         if !(2..=100_000).contains(&v) {
             return Err(invalid(name, format!("must be in [2, 100000], got {v}")));
         }
+    }
+    if o.mixed_levels == 1 || o.mixed_levels > 2000 {
+        return Err(invalid(
+            "timing.time-optimal.mixed_levels",
+            format!("must be 0 (off) or in [2, 2000], got {}", o.mixed_levels),
+        ));
     }
     if let Some(w) = o.smooth {
         if !(w > 0.0 && w <= 0.5) {
@@ -180,30 +201,45 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     // clock prices its Simpson nodes.
     let n_seg = problem.n_segments();
     let mut machine = crate::machine::NodeTracker::screened(problem.robot(), n_seg, m);
-    for j in 0..=n {
-        let s = j as f64 / n as f64;
-        if let Some(tracker) = &mut machine {
-            let (x, _, _) = retime::geometry(problem, &path, s, &mut buf);
-            let seg = ((s * n_seg as f64) as usize).min(n_seg - 1);
-            tracker.observe(problem.robot(), seg, &x);
-        }
-        match retime::path_point(problem, &path, s, &mut buf) {
+    // The timing grid: `n` equal intervals, and the constraint points (path parameters,
+    // see `rounds.rs`) with their own margin. At the points only the timing's limits are
+    // added here; their timing-independent limits are priced below, by `point_penalty`.
+    let pm = problem.point_margin();
+    let mut margins: Vec<f64> = Vec::with_capacity(n + 1);
+    let mut kin = dynamics::Kinematics::default();
+    for (s, is_point) in timing_grid(n, problem.constraint_points()) {
+        match retime::path_point_with_kinematics(problem, &path, s, &mut buf, &mut kin) {
             Ok(pt) => {
-                if pt.at_rest.det_jacobian.signum() != problem.det_sign() {
-                    v.det_sign_flips += 1;
+                if !is_point {
+                    if let Some(tracker) = &mut machine {
+                        let seg = ((s * n_seg as f64) as usize).min(n_seg - 1);
+                        tracker.observe_kinematics(problem.robot(), seg, &kin);
+                    }
+                    if pt.at_rest.det_jacobian.signum() != problem.det_sign() {
+                        v.det_sign_flips += 1;
+                    }
+                    for i in 0..6 {
+                        let l = pt.at_rest.lengths[i] - offset(i);
+                        min_len[i] = min_len[i].min(l);
+                        max_len[i] = max_len[i].max(l);
+                    }
                 }
-                for i in 0..6 {
-                    let l = pt.at_rest.lengths[i] - offset(i);
-                    min_len[i] = min_len[i].min(l);
-                    max_len[i] = max_len[i].max(l);
-                }
-                static_excess = static_excess.max(pt.at_rest.forces.amax() - lim.f_max * (1.0 - m));
+                let mj = if is_point { pm } else { m };
+                static_excess =
+                    static_excess.max(pt.at_rest.forces.amax() - lim.f_max * (1.0 - mj));
                 grid.push(s);
                 points.push(pt);
+                margins.push(mj);
             }
             Err(_) => v.singular_nodes += 1,
         }
     }
+    pen += crate::constraints::point_penalty(
+        problem,
+        &path,
+        crate::constraints::PointLimits::Geometric,
+        &mut v,
+    );
     for i in 0..6 {
         if min_len[i].is_finite() {
             pen += penalty(
@@ -246,7 +282,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
         return failed(pen.max(SINGULAR_NODE_PENALTY), v);
     }
     // The tightening of the in-swarm node checks applies to the timing's limits too.
-    let solution = retime::timing_problem(problem, &grid, &points, m)
+    let solution = retime::timing_problem_with(problem, &grid, &points, |j| margins[j])
         .ok()
         .and_then(|tp| topp::solve(&tp, &topp::Options::default()).ok());
     let Some(sol) = solution else {
@@ -314,6 +350,24 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     }
 }
 
+/// The swarm's timing grid: `n` equal intervals of `s`, merged with the constraint
+/// points `extra` (clamped into `[0, 1]`; one closer than `1e-9` to a grid point is that
+/// grid point, as a zero-length interval has no timing); `(s, is_constraint_point)` in
+/// increasing `s`.
+pub(crate) fn timing_grid(n: usize, extra: &[f64]) -> Vec<(f64, bool)> {
+    let mut out: Vec<(f64, bool)> = (0..=n).map(|j| (j as f64 / n as f64, false)).collect();
+    for &s in extra {
+        let s = s.clamp(0.0, 1.0);
+        let k = out.partition_point(|p| p.0 < s);
+        let near = |q: usize| out.get(q).is_some_and(|p| (p.0 - s).abs() < 1e-9);
+        if near(k) || (k > 0 && near(k - 1)) {
+            continue;
+        }
+        out.insert(k, (s, true));
+    }
+    out
+}
+
 /// `∫Σ|f|dt`, `∫Σ|f l̇|dt`, `∫fᵀl̇ dt` of the optimal timing slowed by `κ`, trapezoid in
 /// time over the grid (node `j` with the `s̈` of the interval it starts, the last node
 /// with the last interval's), and the largest `|f_i|` at the nodes.
@@ -373,28 +427,62 @@ pub(crate) fn finish(
     Ok((r, report))
 }
 
+/// How a plan's rows map time to the path parameter.
+#[derive(Debug, Clone)]
+pub(crate) enum Clock {
+    /// `s = t / t_f`.
+    Uniform(f64),
+    /// A timing on the grid, slowed uniformly by the factor (`s(t) = s*(t/κ)`).
+    Timed(topp::Solution, f64),
+}
+
+impl Clock {
+    /// The path parameter at time `t`.
+    pub(crate) fn s_at(&self, t: f64) -> f64 {
+        match self {
+            Clock::Uniform(tf) if *tf > 0.0 => (t / tf).clamp(0.0, 1.0),
+            Clock::Uniform(_) => 0.0,
+            Clock::Timed(sol, kappa) => sol.state_at(t / kappa).s,
+        }
+    }
+}
+
+/// The final rows of a plan, their dense check and the timing report.
+type FinalRows = (
+    Vec<crate::trajectory::EvaluatedRow>,
+    crate::DenseCheck,
+    Option<retime::TimingReport>,
+);
+
 /// Rows, dense check and timing report of the final plan under the time-optimal timing;
 /// `None` under the uniform clock. If the best path cannot be re-timed (the swarm found
 /// no timeable path), its uniform-clock rows are checked instead and the failure is
 /// added to the violations.
-pub(crate) fn final_rows(
+pub(crate) fn final_rows(problem: &Problem, decision: &[f64]) -> Option<FinalRows> {
+    final_rows_with_clock(problem, decision).map(|(rows, check, report, _)| (rows, check, report))
+}
+
+/// [`final_rows`] and the rows' clock.
+fn final_rows_with_clock(
     problem: &Problem,
     decision: &[f64],
 ) -> Option<(
     Vec<crate::trajectory::EvaluatedRow>,
     crate::DenseCheck,
     Option<retime::TimingReport>,
+    Clock,
 )> {
     let TimingSpec::TimeOptimal(o) = problem.task().timing else {
         return None;
     };
-    // The mixed cost chose the uniform clock for this path: its rows and check, as without
-    // the option.
-    if uniform_is_better(problem, decision, &evaluate_optimal(problem, decision, &o)) {
-        return None;
+    if let CostSpec::Mixed { .. } = problem.task().cost {
+        return mixed_final(problem, decision, &o);
     }
     Some(match finish(problem, decision, &o) {
-        Ok((r, report)) => (r.rows, r.check, Some(report)),
+        Ok((r, report)) => {
+            let clock = Clock::Timed(r.solution, r.slowdown);
+            (r.rows, r.check, Some(report), clock)
+        }
         Err(e) => {
             let n = problem.task().resolution.check_samples;
             let (rows, failed) = crate::sample(problem, decision, n);
@@ -403,10 +491,220 @@ pub(crate) fn final_rows(
             check
                 .violations
                 .push(format!("time-optimal timing failed: {e}"));
-            (rows, check, None)
+            (
+                rows,
+                check,
+                None,
+                Clock::Uniform(problem.travel_time(decision)),
+            )
         }
     })
 }
 
+/// The mixed cost's final timing: of the uniform clock at the requested `t_f`, the
+/// slowed optimal timing and the mixed-cost-optimal timing (`mixed.rs`), the one with the
+/// lowest cost on the dense check's rows among those that pass it (by the swarm's rule,
+/// [`uniform_is_better`], if none does). `None` = the uniform clock.
+fn mixed_final(
+    problem: &Problem,
+    decision: &[f64],
+    o: &TimeOptimalOptions,
+) -> Option<(
+    Vec<crate::trajectory::EvaluatedRow>,
+    crate::DenseCheck,
+    Option<retime::TimingReport>,
+    Clock,
+)> {
+    let (rows_u, check_u) = crate::rounds::dense_check(problem, decision);
+    let tf_u = problem.travel_time(decision);
+    let entry =
+        |name: &str, rows: &[crate::trajectory::EvaluatedRow], check: &crate::DenseCheck| {
+            retime::TimingCandidate {
+                timing: name.into(),
+                t_f: rows.last().map_or(0.0, |r| r.row.t),
+                energy_j: dense_energy(problem, rows, check),
+                cost: dense_cost(problem, rows, check),
+                feasible: check.feasible,
+            }
+        };
+    let mut compared = vec![entry("uniform", &rows_u, &check_u)];
+    let mut best: Option<(f64, Option<(retime::Retimed, retime::TimingReport)>)> =
+        check_u.feasible.then(|| (compared[0].cost, None));
+    let candidates = [
+        ("slowed time-optimal", finish(problem, decision, o).ok()),
+        (
+            "mixed-cost optimal",
+            if o.mixed_levels > 0 && o.smooth.is_none() {
+                mixed_timing(problem, decision, o).ok()
+            } else {
+                None
+            },
+        ),
+    ];
+    for (name, c) in candidates {
+        let Some(mut c) = c else { continue };
+        crate::constraints::apply_det_refinement(problem, decision, &mut c.0.check);
+        let e = entry(name, &c.0.rows, &c.0.check);
+        let cost = e.cost;
+        compared.push(e);
+        if !c.0.check.feasible {
+            continue;
+        }
+        if best.as_ref().is_none_or(|b| cost < b.0) {
+            best = Some((cost, Some(c)));
+        }
+    }
+    let best = best.map(|(c, r)| {
+        (
+            c,
+            r.map(|(r, mut report)| {
+                report.candidates = compared.clone();
+                (r, report)
+            }),
+        )
+    });
+    let chosen = match best {
+        Some((_, c)) => c,
+        None if uniform_is_better(problem, decision, &evaluate_optimal(problem, decision, o)) => {
+            None
+        }
+        None => match finish(problem, decision, o) {
+            Ok(c) => Some(c),
+            Err(e) => {
+                let mut check = check_u;
+                check.feasible = false;
+                check
+                    .violations
+                    .push(format!("time-optimal timing failed: {e}"));
+                return Some((rows_u, check, None, Clock::Uniform(tf_u)));
+            }
+        },
+    };
+    chosen.map(|(r, report)| {
+        let clock = Clock::Timed(r.solution, r.slowdown);
+        (r.rows, r.check, Some(report), clock)
+    })
+}
+
+/// The mixed cost `μλ·T + (1 − μ)·E` of sampled rows (trapezoid in time; electrical
+/// energy from the dense actuator check).
+pub(crate) fn dense_cost(
+    problem: &Problem,
+    rows: &[crate::trajectory::EvaluatedRow],
+    check: &crate::DenseCheck,
+) -> f64 {
+    let (mu, lambda) = match problem.task().cost {
+        CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
+        _ => (1.0, 1.0),
+    };
+    let t = rows.last().map_or(0.0, |r| r.row.t) - rows.first().map_or(0.0, |r| r.row.t);
+    mu * lambda * t + (1.0 - mu) * dense_energy(problem, rows, check)
+}
+
+/// The energy of the task's definition over sampled rows (trapezoid in time).
+pub(crate) fn dense_energy(
+    problem: &Problem,
+    rows: &[crate::trajectory::EvaluatedRow],
+    check: &crate::DenseCheck,
+) -> f64 {
+    let trap = |f: &dyn Fn(&crate::trajectory::EvaluatedRow) -> f64| {
+        rows.windows(2)
+            .map(|w| 0.5 * (f(&w[0]) + f(&w[1])) * (w[1].row.t - w[0].row.t))
+            .sum::<f64>()
+    };
+    match problem.energy_definition() {
+        EnergyDefinition::Electrical => check
+            .actuator
+            .as_ref()
+            .map_or(f64::NAN, |a| a.electrical_energy_j),
+        EnergyDefinition::Mechanical => {
+            trap(&|r| r.id.forces.component_mul(&r.id.rates).abs().sum())
+        }
+        EnergyDefinition::Literal => trap(&|r| r.id.forces.dot(&r.id.rates)),
+    }
+}
+
+/// The mixed-cost-optimal timing of the decision's path (`mixed.rs`) on `mixed_grid`
+/// intervals with `mixed_levels` levels of `ṡ` (and the uniform clock's `1/t_f`), the
+/// constraints tightened by the node margin; sampled and dense-checked like a re-timing.
+pub(crate) fn mixed_timing(
+    problem: &Problem,
+    decision: &[f64],
+    o: &TimeOptimalOptions,
+) -> Result<(retime::Retimed, retime::TimingReport), retime::RetimeError> {
+    let start = std::time::Instant::now();
+    let path = retime::path_of(problem, decision);
+    let (grid, points) = retime::uniform_points(problem, &path, o.mixed_grid)?;
+    let m = problem.task().resolution.node_margin;
+    let tp = retime::timing_problem(problem, &grid, &points, m)?;
+    let fastest = topp::solve(&tp, &topp::Options::default()).map_err(retime::timing_error)?;
+    let setup_time_s = start.elapsed().as_secs_f64();
+    let top = fastest.x.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
+    let tf = problem.travel_time(decision);
+    let levels = mixed::levels(top, o.mixed_levels, &[1.0 / tf]);
+    let (mu, lambda) = match problem.task().cost {
+        CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
+        _ => (1.0, 1.0),
+    };
+    let solve = std::time::Instant::now();
+    let g =
+        mixed::optimal(problem, &tp, &points, &levels, mu * lambda, 1.0 - mu).ok_or_else(|| {
+            retime::RetimeError::Timing("no timing of this path on the levels of ṡ".into())
+        })?;
+    let solve_time_s = solve.elapsed().as_secs_f64();
+    let samples = problem.task().resolution.check_samples;
+    let rate_hz = (samples - 1) as f64 / g.solution.total_time;
+    let (rows, failed) = retime::sample_uniform(problem, &path, &g.solution, rate_hz, 1.0);
+    let check = crate::check(problem, &rows, failed);
+    // Three inner samples per interval, as the re-timing's own interval check.
+    let interval_check = retime::check_intervals(problem, &path, &g.solution, 3);
+    let r = retime::Retimed {
+        solution: g.solution,
+        rows,
+        check,
+        interval_check,
+        refinements: 0,
+        setup_time_s,
+        solve_time_s,
+        smooth: None,
+        slowdown: 1.0,
+    };
+    let options = retime::RetimeOptions {
+        grid: o.mixed_grid,
+        rate_hz,
+        margin: m,
+        slowdown: 1.0,
+        smooth: None,
+    };
+    let mut report = r.report(&options, problem.evaluate(decision).travel_time);
+    report.method = "mixed-cost optimal (dynamic programming over (s, ṡ) levels)".into();
+    Ok((r, report))
+}
+
+/// The dense check the constraint-point rounds work from, on the clock the plan will be
+/// written with: under the time-optimal option the final timing's rows (with the
+/// continuous singularity test), otherwise (or where the mixed cost keeps the uniform
+/// clock) the uniform clock's. Returns the rows, the check and their clock.
+pub(crate) fn rounds_check(
+    problem: &Problem,
+    decision: &[f64],
+) -> (
+    Vec<crate::trajectory::EvaluatedRow>,
+    crate::DenseCheck,
+    Clock,
+) {
+    match final_rows_with_clock(problem, decision) {
+        Some((rows, mut check, _, clock)) => {
+            crate::constraints::apply_det_refinement(problem, decision, &mut check);
+            (rows, check, clock)
+        }
+        None => {
+            let (rows, check) = crate::rounds::dense_check(problem, decision);
+            (rows, check, Clock::Uniform(problem.travel_time(decision)))
+        }
+    }
+}
+
+pub(crate) mod mixed;
 #[cfg(test)]
 mod tests;

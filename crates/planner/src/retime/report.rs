@@ -40,6 +40,25 @@ pub struct TimingReport {
     pub force_integral_ns: f64,
     /// `∫ Σ|f_i l̇_i| dt` of the sampled trajectory (trapezoid), J.
     pub actuator_energy_j: f64,
+    /// Under the mixed cost: every timing of the final path that was compared, on its
+    /// dense check (the kept one has the lowest cost among the feasible).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub candidates: Vec<TimingCandidate>,
+}
+
+/// One timing of the final path compared under the mixed cost.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimingCandidate {
+    /// `uniform`, `slowed time-optimal` or `mixed-cost optimal`.
+    pub timing: String,
+    /// Travel time, s.
+    pub t_f: f64,
+    /// Energy of the task's definition on the dense rows, J.
+    pub energy_j: f64,
+    /// `μλ·t_f + (1 − μ)·E`.
+    pub cost: f64,
+    /// Whether it passed the dense check.
+    pub feasible: bool,
 }
 
 impl Retimed {
@@ -67,6 +86,7 @@ impl Retimed {
             interval_check: self.interval_check,
             force_integral_ns: trap(&|r| r.id.forces.abs().sum()),
             actuator_energy_j: trap(&|r| r.id.forces.component_mul(&r.id.rates).abs().sum()),
+            candidates: Vec::new(),
         }
     }
 }

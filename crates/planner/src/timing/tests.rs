@@ -56,8 +56,7 @@ fn timing_option_parses_and_rejects_what_it_cannot_mean() {
         t.timing,
         TimingSpec::TimeOptimal(TimeOptimalOptions {
             grid: 60,
-            final_grid: 1000,
-            smooth: None
+            ..Default::default()
         })
     );
     let t: Task = serde_json::from_str(&task_json("")).unwrap();
@@ -68,6 +67,8 @@ fn timing_option_parses_and_rejects_what_it_cannot_mean() {
             grid: 7,
             final_grid: 9,
             smooth: Some(0.05),
+            mixed_levels: 5,
+            mixed_grid: 11,
         }))
         .unwrap(),
     )
@@ -77,7 +78,9 @@ fn timing_option_parses_and_rejects_what_it_cannot_mean() {
         TimingSpec::TimeOptimal(TimeOptimalOptions {
             grid: 7,
             final_grid: 9,
-            smooth: Some(0.05)
+            smooth: Some(0.05),
+            mixed_levels: 5,
+            mixed_grid: 11,
         })
     );
     let e = serde_json::from_str::<Task>(&task_json(r#", "timing": "fast""#)).unwrap_err();
@@ -177,12 +180,194 @@ fn mixed_cost_is_never_worse_than_the_uniform_clock_for_the_same_path() {
             assert_eq!(e.pseudo_cost, u.pseudo_cost.min(o.pseudo_cost));
             if e.pseudo_cost == u.pseudo_cost && u.pseudo_cost < o.pseudo_cost {
                 uniform_won += 1;
-                // The final plan then keeps the uniform clock (no timing report).
-                assert!(final_rows(&option, &d).is_none(), "mu {mu}, t_f {t_f}");
             }
         }
         // Measured: the slowed optimum wins up to t_f = 8 s, the uniform clock at 16 and
         // 29 s (its smooth profile spends less energy there), for both mu.
         assert_eq!(uniform_won, 2, "mu {mu}");
     }
+}
+
+#[test]
+fn constraint_points_merge_into_the_timing_grid() {
+    let g = timing_grid(4, &[0.1, 0.5 + 1e-12, 1.2, 0.1]);
+    let s: Vec<f64> = g.iter().map(|p| p.0).collect();
+    // 0.5 + 1e-12 is the grid point 0.5; 1.2 is clamped onto the end; 0.1 once.
+    assert_eq!(s, [0.0, 0.1, 0.25, 0.5, 0.75, 1.0]);
+    assert_eq!(g.iter().filter(|p| p.1).count(), 1);
+    assert!(g[1].1);
+}
+
+#[test]
+fn rounds_under_the_optimal_timing_catch_a_limit_broken_between_the_grid_points() {
+    // A coarse timing grid (4 intervals) and l_min between the path's shortest leg at the
+    // grid points and its shortest leg anywhere: the swarm's evaluation sees nothing, the
+    // final timing's dense check does, and the instants it adds (as path parameters) make
+    // the evaluation price it.
+    let d = time_plan_path(5.0);
+    let probe = problem(r#", "cost": "time", "timing": "time-optimal""#);
+    let path = crate::retime::path_of(&probe, &d);
+    let dim = probe.dim();
+    let mut buf = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
+    let shortest = |s: f64, buf: &mut [Vec<f64>; 3]| {
+        let (x, _, _) = crate::retime::geometry(&probe, &path, s, buf);
+        probe.robot().kinematics(&x).unwrap().lengths().min()
+    };
+    let at_nodes = (0..=4)
+        .map(|j| shortest(j as f64 / 4.0, &mut buf))
+        .fold(f64::INFINITY, f64::min);
+    let dense = (0..=2000)
+        .map(|j| shortest(j as f64 / 2000.0, &mut buf))
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        dense < at_nodes - 0.01,
+        "construction: {dense} m vs {at_nodes} m at the nodes"
+    );
+    let l_min = 0.5 * (dense + at_nodes);
+    let p = problem(&format!(
+        r#", "cost": "time", "timing": {{"time-optimal": {{"grid": 4, "final_grid": 200}}}},
+            "limits": {{"l_min": {l_min}}},
+            "resolution": {{"node_margin": 0.0, "check_samples": 2001}}"#
+    ));
+    let e = p.evaluate(&d);
+    assert_eq!(e.violations.l_min, 0, "{:?}", e.violations);
+    let (rows, check, clock) = rounds_check(&p, &d);
+    assert!(!check.feasible);
+    assert!(
+        check.violations.iter().any(|v| v.starts_with("l_min")),
+        "{:?}",
+        check.violations
+    );
+    assert!(matches!(clock, Clock::Timed(..)));
+    let points = crate::constraints::violating_instants_with(
+        &p,
+        &rows,
+        &check,
+        crate::constraints::PointLimits::Geometric,
+        |t| clock.s_at(t),
+    );
+    assert!(!points.is_empty());
+    // The points are path parameters: the worst one is where the path is shortest.
+    let worst = points
+        .iter()
+        .map(|&s| shortest(s, &mut buf))
+        .fold(f64::INFINITY, f64::min);
+    assert!(worst < l_min, "{worst} vs {l_min}");
+    let with = p.with_constraint_points(points, 0.0);
+    let e2 = with.evaluate(&d);
+    assert!(
+        e2.violations.l_min > 0 && e2.penalty > 0.0,
+        "{:?}",
+        e2.violations
+    );
+}
+
+/// The timing problem and points of the fixture path on `n` intervals, node margin 1 %.
+fn grid_problem(p: &Problem, n: usize) -> (topp::Problem, Vec<crate::retime::PathPoint>) {
+    let path = crate::retime::path_of(p, &time_plan_path(5.0));
+    let (grid, points) = crate::retime::uniform_points(p, &path, n).unwrap();
+    let tp = crate::retime::timing_problem(p, &grid, &points, 0.01).unwrap();
+    (tp, points)
+}
+
+#[test]
+fn the_mixed_timing_with_no_energy_weight_is_the_time_optimal_one_up_to_its_levels() {
+    let p = problem_from(&task_json_on(
+        "chapter.json",
+        r#", "cost": {"mixed": {"mu": 0.5}}, "timing": "time-optimal""#,
+    ));
+    let (tp, points) = grid_problem(&p, 60);
+    let fastest = topp::solve(&tp, &topp::Options::default()).unwrap();
+    let top = fastest.x.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
+    let g = mixed::optimal(&p, &tp, &points, &mixed::levels(top, 200, &[]), 1.0, 0.0).unwrap();
+    // TOPP-RA is the optimum over all piecewise-constant s̈ with the same interval
+    // constraints and end speeds, the programme over a subset: never faster than TOPP-RA
+    // with the programme's end speeds (which are free: the path is at rest at its ends
+    // whatever ṡ). With 200 levels (steps of 0.5 % of the top speed) the grid of speeds
+    // costs at most a few per cent here.
+    let t = g.solution.total_time;
+    let n = g.solution.x.len() - 1;
+    let same_ends = topp::Options {
+        start_speed: g.solution.x[0].sqrt(),
+        end_speed: g.solution.x[n].sqrt(),
+        ..Default::default()
+    };
+    let bound = topp::solve(&tp, &same_ends).unwrap().total_time;
+    // 1e-9: rounding of the two sums of 60 interval times.
+    assert!(t >= bound * (1.0 - 1e-9), "{t} < {bound}");
+    assert!(
+        t <= fastest.total_time * 1.03,
+        "{t} vs {}",
+        fastest.total_time
+    );
+    assert_eq!(g.cost, t);
+}
+
+#[test]
+fn the_mixed_family_contains_the_uniform_clock_so_it_never_costs_more() {
+    let p = problem_from(&task_json_on(
+        "chapter.json",
+        r#", "cost": {"mixed": {"mu": 0.3}}, "timing": "time-optimal""#,
+    ));
+    let (tp, points) = grid_problem(&p, 40);
+    let s = tp.grid().to_vec();
+    let lambda = p.lambda();
+    for t_f in [4.0, 6.0, 12.0] {
+        for (w_t, w_e) in [(0.3 * lambda, 0.7), (0.0, 1.0), (5.0 * lambda, 0.2)] {
+            let levels = mixed::levels(1.0, 30, &[1.0 / t_f]);
+            let best = mixed::optimal(&p, &tp, &points, &levels, w_t, w_e).unwrap();
+            let u = mixed::uniform_grid_cost(&p, &s, &points, t_f, w_t, w_e);
+            // Both priced by the same grid rule: the optimum over a family with the
+            // uniform clock in it is at most its cost (rounding of the sums only).
+            assert!(
+                best.cost <= u.cost * (1.0 + 1e-12),
+                "t_f {t_f}, w {w_t} {w_e}: {} > {}",
+                best.cost,
+                u.cost
+            );
+            // And so, for a weight on time, the energy-optimal timing no slower than the
+            // uniform clock spends no more energy than it: E* ≤ E_u + w_t/w_e (T_u − T*).
+            let slack = w_t / w_e * (t_f - best.solution.total_time);
+            assert!(best.energy <= u.energy + slack + 1e-9 * u.energy.abs());
+            if best.solution.total_time >= t_f {
+                assert!(best.energy <= u.energy * (1.0 + 1e-12));
+            }
+        }
+    }
+}
+
+#[test]
+fn the_mixed_final_timing_is_never_worse_on_the_dense_check_than_the_uniform_clock() {
+    let p = problem_from(&task_json_on(
+        "chapter.json",
+        r#", "cost": {"mixed": {"mu": 0.3}}, "timing": {"time-optimal": {"mixed_grid": 60, "mixed_levels": 40}},
+           "resolution": {"check_samples": 2001}"#,
+    ));
+    // The fixture path on the exact machine breaks its joint limits; the dense cost rule
+    // does not look at them, so compare on the costs the rule uses.
+    let d = time_plan_path(5.0);
+    let (rows_u, check_u) = crate::rounds::dense_check(&p, &d);
+    let cost_u = dense_cost(&p, &rows_u, &check_u);
+    let (t, e) = {
+        let (r, _) = mixed_timing(
+            &p,
+            &d,
+            &TimeOptimalOptions {
+                mixed_grid: 60,
+                mixed_levels: 40,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let t = r.rows.last().unwrap().row.t;
+        (t, dense_energy(&p, &r.rows, &r.check))
+    };
+    let cost_dp = p.task().cost;
+    let CostSpec::Mixed { mu, .. } = cost_dp else {
+        unreachable!()
+    };
+    let dp = mu * p.lambda() * t + (1.0 - mu) * e;
+    // The programme's grid cost is below the uniform clock's by construction; on the
+    // dense rows (20x finer in time) it must still be, by more than the grid's error.
+    assert!(dp < cost_u, "{dp} vs {cost_u}");
 }
