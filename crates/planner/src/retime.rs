@@ -335,8 +335,11 @@ pub struct Retimed {
     /// The smooth option's result (then `solution` is the smoothed timing before `κ`).
     pub smooth: Option<SmoothReport>,
     /// The total uniform slow-down applied to `solution` in the rows (the option's times
-    /// the smooth option's `κ`).
+    /// the smooth option's `κ`, times `thermal_slowdown`).
     pub slowdown: f64,
+    /// The further slow-down that put every leg's RMS force within `continuous_force`
+    /// (1 when it already was or when the robot has no actuator data; `thermal.rs`).
+    pub thermal_slowdown: f64,
 }
 
 /// Re-time the path of `decision` time-optimally, sample it at `options.rate_hz` and
@@ -437,6 +440,18 @@ pub fn retime(
             (sm, Some(report), options.slowdown * kappa)
         }
     };
+    // The RMS (thermal) limit, an integral the timing problem cannot hold: the fastest
+    // further uniform slow-down that meets it (thermal.rs), never faster than asked.
+    let asked = slowdown;
+    let slowdown = thermal::thermal_slowdown(
+        problem.robot(),
+        &solution,
+        &points,
+        slowdown,
+        options.margin,
+    )
+    .unwrap_or(slowdown);
+    let thermal_slowdown = slowdown / asked;
     let rows = solution.total_time * slowdown * options.rate_hz;
     if rows > MAX_RETIME_ROWS {
         return Err(RetimeError::Invalid {
@@ -462,6 +477,7 @@ pub fn retime(
         solve_time_s,
         smooth,
         slowdown,
+        thermal_slowdown,
     })
 }
 
@@ -615,3 +631,4 @@ pub use summary::{PlanSummary, PlanSummaryError, RetimeSummary};
 mod smooth;
 #[cfg(test)]
 mod tests;
+mod thermal;

@@ -27,6 +27,8 @@ pub struct TimingReport {
     pub t_f_after: f64,
     /// `κ`: the timing slowed uniformly by this factor (1 = time-optimal).
     pub slowdown: f64,
+    /// The part of `slowdown` that the RMS (thermal) limit asked for (1 = none).
+    pub thermal_slowdown: f64,
     /// The smooth option's result.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub smooth: Option<SmoothReport>,
@@ -80,6 +82,7 @@ impl Retimed {
             t_f_before,
             t_f_after: self.solution.total_time * self.slowdown,
             slowdown: self.slowdown,
+            thermal_slowdown: self.thermal_slowdown,
             smooth: self.smooth,
             setup_time_s: self.setup_time_s,
             solve_time_s: self.solve_time_s,

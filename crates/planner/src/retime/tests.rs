@@ -320,3 +320,56 @@ fn retime_summary_reports_the_plan_and_the_new_timing() {
     let none = RetimeSummary::new(None, &plan, &options, &retimed);
     assert!(serde_json::to_value(&none).unwrap()["source_plan"].is_null());
 }
+
+#[test]
+fn a_timing_above_the_rms_rating_is_slowed_just_enough_to_meet_it() {
+    let options = RetimeOptions {
+        grid: 300,
+        rate_hz: 2000.0,
+        margin: DEFAULT_RETIME_MARGIN,
+        slowdown: 1.0,
+        smooth: None,
+    };
+    // The exact machine (chapter.json, with actuator data); its joint limits do not
+    // matter here (the fixture path breaks them, so the check is not asserted feasible).
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data");
+    let mut task = Task::from_file(root.join("tasks/time.json")).unwrap();
+    task.robot = root.join("robots/chapter.json");
+    let base = Problem::new(
+        task.clone(),
+        dynamics::Robot::from_file(&task.robot).unwrap(),
+    )
+    .unwrap();
+    let decision = curved(&base);
+    let free = retime(&base, &decision, &options).unwrap();
+    let rms = free.check.actuator.as_ref().unwrap().rms_force_n;
+    let worst = rms.iter().copied().fold(0.0, f64::max);
+    // The same robot rated 3 % below that timing's worst RMS force.
+    let mut spec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("robots/chapter.json")).unwrap())
+            .unwrap();
+    let rating = 0.97 * worst;
+    spec["actuator"]["continuous_force"] = serde_json::json!(rating);
+    let robot = dynamics::Robot::from_json_str(&spec.to_string()).unwrap();
+    let rated = Problem::new(task, robot).unwrap();
+    let slowed = retime(&rated, &decision, &options).unwrap();
+    assert!(slowed.thermal_slowdown > 1.0, "{}", slowed.thermal_slowdown);
+    let a = slowed.check.actuator.as_ref().unwrap();
+    // Met on the dense rows (the grid's trapezoid and the margin of 0.1 % differ from the
+    // rows' trapezoid by far less than the margin), and not by a wide berth: 1 % of the
+    // rating, the quadratic in 1/K² being solved exactly.
+    let worst_slowed = a.rms_force_n.iter().copied().fold(0.0, f64::max);
+    assert!(worst_slowed <= rating, "{worst_slowed} > {rating}");
+    assert!(worst_slowed > 0.99 * rating, "{worst_slowed} vs {rating}");
+    assert!(
+        !slowed
+            .check
+            .violations
+            .iter()
+            .any(|v| v.starts_with("continuous_force")),
+        "{:?}",
+        slowed.check.violations
+    );
+    let t = slowed.rows.last().unwrap().row.t;
+    assert!((t - slowed.solution.total_time * slowed.slowdown).abs() < 1e-9);
+}

@@ -9,14 +9,15 @@
 //! leg-rate bound on `ṡ²`, with their margins) hold at both ends with that `s̈`, as the
 //! time-optimal timing's intervals must. Its cost is `w_t·dt` plus `w_e` times the
 //! trapezoid of the node powers `P(s, ṡ², s̈)` (the energy definition's integrand: supply
-//! power with regeneration, `Σ|f l̇|` or `Σ f l̇`). The ends are free in `ṡ`: the path's
-//! `x'(s)` vanishes there, so the robot is at rest whatever `ṡ` (the uniform clock has
-//! `ṡ = 1/t_f` there).
+//! power with regeneration, `Σ|f l̇|` or `Σ f l̇`). At the ends `ṡ` is 0 or the uniform
+//! clock's `1/t_f`: the path's `x'(s)` vanishes there, so the robot is at rest whatever
+//! `ṡ`, but larger end speeds only exploit the grid (see [`levels`]).
 //!
 //! The optimum over this family is exact (up to the levels): with `ṡ = 1/T` among the
 //! levels, the uniform clock at `T` is a member, so the DP's cost is never above the
 //! uniform clock's on the same grid ([`grid_timing`] prices any member the same way).
-//! Cost: `N·K²` steps, each 12 power terms; the RMS (thermal) limit, an integral, is not
+//! Cost: at most `N·K²` steps (only those within the acceleration window are tried),
+//! each 12 power terms; the RMS (thermal) limit, an integral, is not
 //! a step constraint and is left to the dense check.
 
 use dynamics::nalgebra::Vector6;
@@ -78,56 +79,56 @@ fn u_range(tp: &topp::Problem, j: usize, x: f64) -> Option<(f64, f64)> {
     (lo <= hi).then_some((lo, hi))
 }
 
-/// The timing of `tp`'s grid that minimises `w_t·T + w_e·E` over the levels `sd_levels`
-/// (`ṡ` values, ascending, non-negative); `None` when no sequence of levels satisfies
-/// the constraints.
+/// The timing of `tp`'s grid that minimises `w_t·T + w_e·E` over the levels `xs[j]`
+/// (`ṡ²` values at grid point `j`, ascending, non-negative); `None` when no sequence of
+/// levels satisfies the constraints.
 pub(crate) fn optimal(
     problem: &Problem,
     tp: &topp::Problem,
     points: &[PathPoint],
-    sd_levels: &[f64],
+    xs: &[Vec<f64>],
     w_t: f64,
     w_e: f64,
 ) -> Option<GridTiming> {
     let s = tp.grid();
     let n = s.len() - 1;
-    let k = sd_levels.len();
-    let xs: Vec<f64> = sd_levels.iter().map(|v| v * v).collect();
     let ranges: Vec<Vec<Option<(f64, f64)>>> = (0..=n)
-        .map(|j| xs.iter().map(|&x| u_range(tp, j, x)).collect())
+        .map(|j| xs[j].iter().map(|&x| u_range(tp, j, x)).collect())
         .collect();
-    let mut cost = vec![f64::INFINITY; k];
-    for (a, c) in cost.iter_mut().enumerate() {
-        if ranges[0][a].is_some() {
-            *c = 0.0;
-        }
-    }
-    let mut parent = vec![vec![usize::MAX; k]; n + 1];
-    let mut next = vec![f64::INFINITY; k];
+    let mut cost: Vec<f64> = ranges[0]
+        .iter()
+        .map(|r| if r.is_some() { 0.0 } else { f64::INFINITY })
+        .collect();
+    let mut parent: Vec<Vec<usize>> = xs.iter().map(|l| vec![usize::MAX; l.len()]).collect();
     for j in 0..n {
         let d = s[j + 1] - s[j];
-        next.fill(f64::INFINITY);
-        for a in 0..k {
+        let (xa, xb) = (&xs[j], &xs[j + 1]);
+        let mut next = vec![f64::INFINITY; xb.len()];
+        for a in 0..xa.len() {
             let (Some((lo_a, hi_a)), true) = (ranges[j][a], cost[a].is_finite()) else {
                 continue;
             };
-            for b in 0..k {
+            // Only the levels reachable with an s̈ point j allows: x_b within
+            // x_a + 2Δ·[lo_a, hi_a] (the levels are ascending, so a window of them).
+            let first = xb.partition_point(|&x| x < xa[a] + 2.0 * d * lo_a);
+            let last = xb.partition_point(|&x| x <= xa[a] + 2.0 * d * hi_a);
+            for b in first..last {
                 let Some((lo_b, hi_b)) = ranges[j + 1][b] else {
                     continue;
                 };
-                let v = sd_levels[a] + sd_levels[b];
+                let v = xa[a].sqrt() + xb[b].sqrt();
                 if v <= 0.0 {
                     continue;
                 }
-                let u = (xs[b] - xs[a]) / (2.0 * d);
+                let u = (xb[b] - xa[a]) / (2.0 * d);
                 if u < lo_a.max(lo_b) || u > hi_a.min(hi_b) {
                     continue;
                 }
                 let dt = 2.0 * d / v;
                 let mut c = cost[a] + w_t * dt;
                 if w_e != 0.0 {
-                    let p = power(problem, &points[j], xs[a], u)
-                        + power(problem, &points[j + 1], xs[b], u);
+                    let p = power(problem, &points[j], xa[a], u)
+                        + power(problem, &points[j + 1], xb[b], u);
                     c += w_e * 0.5 * p * dt;
                 }
                 if c < next[b] {
@@ -136,7 +137,7 @@ pub(crate) fn optimal(
                 }
             }
         }
-        std::mem::swap(&mut cost, &mut next);
+        cost = next;
     }
     let (mut b, best) = cost
         .iter()
@@ -144,14 +145,13 @@ pub(crate) fn optimal(
         .enumerate()
         .filter(|(_, c)| c.is_finite())
         .min_by(|p, q| p.1.total_cmp(&q.1))?;
-    let mut idx = vec![0usize; n + 1];
+    let mut x = vec![0.0; n + 1];
     for j in (0..=n).rev() {
-        idx[j] = b;
+        x[j] = xs[j][b];
         if j > 0 {
             b = parent[j][b];
         }
     }
-    let x: Vec<f64> = idx.iter().map(|&i| xs[i]).collect();
     let timing = grid_timing(problem, s, points, &x, w_t, w_e);
     debug_assert!((timing.cost - best).abs() <= 1e-9 * best.abs().max(1.0));
     Some(timing)
@@ -214,15 +214,47 @@ pub(crate) fn uniform_grid_cost(
     grid_timing(problem, s, points, &x, w_t, w_e)
 }
 
-/// The levels of `ṡ`: `count` equal steps from 0 to `top`, with `extra` (e.g. the
-/// uniform clock's `1/t_f`) inserted when within `[0, top]`.
-pub(crate) fn levels(top: f64, count: usize, extra: &[f64]) -> Vec<f64> {
+/// The levels of `ṡ²` at each grid point of `tp`: `count` equal steps from 0 to the
+/// point's top, with `extra` (e.g. the uniform clock's `1/t_f²`) added when within it;
+/// at the two ends only 0 and `extra`.
+/// The top is the point's leg-rate bound, lowered to the largest `ṡ²` from which the
+/// time-optimal timing `fastest` could still stop at the end (its controllable set), but
+/// never below `extra`. Levels per point, not shared: on fast paths the feasible band of
+/// `ṡ²` is narrow in the middle (the leg-rate bound, and forces that only a positive `s̈`
+/// keeps within `f_max`), and shared levels spaced for the whole range left no sequence
+/// of levels through it.
+pub(crate) fn levels(
+    tp: &topp::Problem,
+    fastest: &topp::Solution,
+    count: usize,
+    extra: &[f64],
+) -> Vec<Vec<f64>> {
     let count = count.max(2);
-    let mut v: Vec<f64> = (0..count)
-        .map(|k| top * k as f64 / (count - 1) as f64)
-        .collect();
-    v.extend(extra.iter().copied().filter(|e| (0.0..=top).contains(e)));
-    v.sort_by(f64::total_cmp);
-    v.dedup();
-    v
+    let x_extra = extra.iter().copied().fold(0.0f64, f64::max);
+    let n = tp.grid().len() - 1;
+    (0..=n)
+        .map(|j| {
+            if j == 0 || j == n {
+                // The ends: at rest in s, or the extra levels (the uniform clock's). A
+                // free end speed let the programme start at a huge ṡ where x'(s) ~ s²
+                // makes the constraints vanish at the point but not inside the first
+                // interval (the dense check found l̈ at twice its limit there).
+                let mut v = vec![0.0];
+                v.extend(extra.iter().copied().filter(|e| *e >= 0.0 && e.is_finite()));
+                v.sort_by(f64::total_cmp);
+                v.dedup();
+                return v;
+            }
+            let ctrl = fastest.controllable.get(j).map_or(f64::INFINITY, |c| c[1]);
+            let top = tp.x_max(j).min(ctrl.max(x_extra));
+            let top = if top.is_finite() { top } else { x_extra };
+            let mut v: Vec<f64> = (0..count)
+                .map(|k| top * k as f64 / (count - 1) as f64)
+                .collect();
+            v.extend(extra.iter().copied().filter(|e| (0.0..=top).contains(e)));
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v
+        })
+        .collect()
 }

@@ -278,13 +278,13 @@ fn the_mixed_timing_with_no_energy_weight_is_the_time_optimal_one_up_to_its_leve
     ));
     let (tp, points) = grid_problem(&p, 60);
     let fastest = topp::solve(&tp, &topp::Options::default()).unwrap();
-    let top = fastest.x.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
-    let g = mixed::optimal(&p, &tp, &points, &mixed::levels(top, 200, &[]), 1.0, 0.0).unwrap();
+    let levels = mixed::levels(&tp, &fastest, 200, &[]);
+    let g = mixed::optimal(&p, &tp, &points, &levels, 1.0, 0.0).unwrap();
     // TOPP-RA is the optimum over all piecewise-constant s̈ with the same interval
     // constraints and end speeds, the programme over a subset: never faster than TOPP-RA
     // with the programme's end speeds (which are free: the path is at rest at its ends
-    // whatever ṡ). With 200 levels (steps of 0.5 % of the top speed) the grid of speeds
-    // costs at most a few per cent here.
+    // whatever ṡ). With 200 levels of ṡ² per point the grid of speeds costs at most a few
+    // per cent here.
     let t = g.solution.total_time;
     let n = g.solution.x.len() - 1;
     let same_ends = topp::Options {
@@ -312,9 +312,10 @@ fn the_mixed_family_contains_the_uniform_clock_so_it_never_costs_more() {
     let (tp, points) = grid_problem(&p, 40);
     let s = tp.grid().to_vec();
     let lambda = p.lambda();
+    let fastest = topp::solve(&tp, &topp::Options::default()).unwrap();
     for t_f in [4.0, 6.0, 12.0] {
         for (w_t, w_e) in [(0.3 * lambda, 0.7), (0.0, 1.0), (5.0 * lambda, 0.2)] {
-            let levels = mixed::levels(1.0, 30, &[1.0 / t_f]);
+            let levels = mixed::levels(&tp, &fastest, 30, &[1.0 / (t_f * t_f)]);
             let best = mixed::optimal(&p, &tp, &points, &levels, w_t, w_e).unwrap();
             let u = mixed::uniform_grid_cost(&p, &s, &points, t_f, w_t, w_e);
             // Both priced by the same grid rule: the optimum over a family with the

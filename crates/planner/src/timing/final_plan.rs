@@ -1,0 +1,317 @@
+//! The final plan under `"timing": "time-optimal"`: its timing (re-timed on
+//! `final_grid`; under the mixed cost the cheapest on the dense check of the uniform
+//! clock, the slowed optimum and the mixed-cost optimum of `mixed.rs`), its rows and
+//! dense check, and the check the constraint-point rounds work from.
+
+use super::{TimeOptimalOptions, TimingSpec, evaluate_optimal, mixed, uniform_is_better};
+use crate::Problem;
+use crate::retime;
+use crate::task::{CostSpec, EnergyDefinition};
+
+/// The final plan under the time-optimal timing: re-time the best path on `final_grid`
+/// with refinement (slowed to the requested time under the mixed cost), sampled with as
+/// many rows as the uniform check would have.
+pub(crate) fn finish(
+    problem: &Problem,
+    decision: &[f64],
+    o: &TimeOptimalOptions,
+) -> Result<(retime::Retimed, retime::TimingReport), retime::RetimeError> {
+    let samples = problem.task().resolution.check_samples;
+    // First a solve for the time, to set the rate so the rows number `check_samples`.
+    let mut options = retime::RetimeOptions {
+        grid: o.final_grid,
+        rate_hz: 1.0,
+        margin: retime::DEFAULT_RETIME_MARGIN,
+        slowdown: 1.0,
+        smooth: o.smooth,
+    };
+    let probe = retime::retime(problem, decision, &options)?;
+    let t_star = probe.solution.total_time * probe.slowdown;
+    // The mixed cost's timing: the requested travel time, raised to the optimum.
+    if let CostSpec::Mixed { .. } = problem.task().cost {
+        options.slowdown = (problem.travel_time(decision) / t_star).max(1.0);
+    }
+    options.rate_hz = (samples - 1) as f64 / (t_star * options.slowdown);
+    let r = retime::retime(problem, decision, &options)?;
+    // "Before": the swarm's own estimate (coarse grid, node margin).
+    let report = r.report(&options, problem.evaluate(decision).travel_time);
+    Ok((r, report))
+}
+
+/// How a plan's rows map time to the path parameter.
+#[derive(Debug, Clone)]
+pub(crate) enum Clock {
+    /// `s = t / t_f`.
+    Uniform(f64),
+    /// A timing on the grid, slowed uniformly by the factor (`s(t) = s*(t/κ)`).
+    Timed(topp::Solution, f64),
+}
+
+impl Clock {
+    /// The path parameter at time `t`.
+    pub(crate) fn s_at(&self, t: f64) -> f64 {
+        match self {
+            Clock::Uniform(tf) if *tf > 0.0 => (t / tf).clamp(0.0, 1.0),
+            Clock::Uniform(_) => 0.0,
+            Clock::Timed(sol, kappa) => sol.state_at(t / kappa).s,
+        }
+    }
+}
+
+/// The final rows of a plan, their dense check and the timing report.
+type FinalRows = (
+    Vec<crate::trajectory::EvaluatedRow>,
+    crate::DenseCheck,
+    Option<retime::TimingReport>,
+);
+
+/// Rows, dense check and timing report of the final plan under the time-optimal timing;
+/// `None` under the uniform clock. If the best path cannot be re-timed (the swarm found
+/// no timeable path), its uniform-clock rows are checked instead and the failure is
+/// added to the violations.
+pub(crate) fn final_rows(problem: &Problem, decision: &[f64]) -> Option<FinalRows> {
+    final_rows_with_clock(problem, decision).map(|(rows, check, report, _)| (rows, check, report))
+}
+
+/// [`final_rows`] and the rows' clock.
+fn final_rows_with_clock(
+    problem: &Problem,
+    decision: &[f64],
+) -> Option<(
+    Vec<crate::trajectory::EvaluatedRow>,
+    crate::DenseCheck,
+    Option<retime::TimingReport>,
+    Clock,
+)> {
+    let TimingSpec::TimeOptimal(o) = problem.task().timing else {
+        return None;
+    };
+    if let CostSpec::Mixed { .. } = problem.task().cost {
+        return mixed_final(problem, decision, &o);
+    }
+    Some(match finish(problem, decision, &o) {
+        Ok((r, report)) => {
+            let clock = Clock::Timed(r.solution, r.slowdown);
+            (r.rows, r.check, Some(report), clock)
+        }
+        Err(e) => {
+            let n = problem.task().resolution.check_samples;
+            let (rows, failed) = crate::sample(problem, decision, n);
+            let mut check = crate::check(problem, &rows, failed);
+            check.feasible = false;
+            check
+                .violations
+                .push(format!("time-optimal timing failed: {e}"));
+            (
+                rows,
+                check,
+                None,
+                Clock::Uniform(problem.travel_time(decision)),
+            )
+        }
+    })
+}
+
+/// The mixed cost's final timing: of the uniform clock at the requested `t_f`, the
+/// slowed optimal timing and the mixed-cost-optimal timing (`mixed.rs`), the one with the
+/// lowest cost on the dense check's rows among those that pass it (by the swarm's rule,
+/// [`uniform_is_better`], if none does). `None` = the uniform clock.
+fn mixed_final(
+    problem: &Problem,
+    decision: &[f64],
+    o: &TimeOptimalOptions,
+) -> Option<(
+    Vec<crate::trajectory::EvaluatedRow>,
+    crate::DenseCheck,
+    Option<retime::TimingReport>,
+    Clock,
+)> {
+    let (rows_u, check_u) = crate::rounds::dense_check(problem, decision);
+    let tf_u = problem.travel_time(decision);
+    let entry =
+        |name: &str, rows: &[crate::trajectory::EvaluatedRow], check: &crate::DenseCheck| {
+            retime::TimingCandidate {
+                timing: name.into(),
+                t_f: rows.last().map_or(0.0, |r| r.row.t),
+                energy_j: dense_energy(problem, rows, check),
+                cost: dense_cost(problem, rows, check),
+                feasible: check.feasible,
+            }
+        };
+    let mut compared = vec![entry("uniform", &rows_u, &check_u)];
+    let mut best: Option<(f64, Option<(retime::Retimed, retime::TimingReport)>)> =
+        check_u.feasible.then(|| (compared[0].cost, None));
+    let candidates = [
+        ("slowed time-optimal", finish(problem, decision, o).ok()),
+        (
+            "mixed-cost optimal",
+            if o.mixed_levels > 0 && o.smooth.is_none() {
+                mixed_timing(problem, decision, o).ok()
+            } else {
+                None
+            },
+        ),
+    ];
+    for (name, c) in candidates {
+        let Some(mut c) = c else { continue };
+        crate::constraints::apply_det_refinement(problem, decision, &mut c.0.check);
+        let e = entry(name, &c.0.rows, &c.0.check);
+        let cost = e.cost;
+        compared.push(e);
+        if !c.0.check.feasible {
+            continue;
+        }
+        if best.as_ref().is_none_or(|b| cost < b.0) {
+            best = Some((cost, Some(c)));
+        }
+    }
+    let best = best.map(|(c, r)| {
+        (
+            c,
+            r.map(|(r, mut report)| {
+                report.candidates = compared.clone();
+                (r, report)
+            }),
+        )
+    });
+    let chosen = match best {
+        Some((_, c)) => c,
+        None if uniform_is_better(problem, decision, &evaluate_optimal(problem, decision, o)) => {
+            None
+        }
+        None => match finish(problem, decision, o) {
+            Ok(c) => Some(c),
+            Err(e) => {
+                let mut check = check_u;
+                check.feasible = false;
+                check
+                    .violations
+                    .push(format!("time-optimal timing failed: {e}"));
+                return Some((rows_u, check, None, Clock::Uniform(tf_u)));
+            }
+        },
+    };
+    chosen.map(|(r, report)| {
+        let clock = Clock::Timed(r.solution, r.slowdown);
+        (r.rows, r.check, Some(report), clock)
+    })
+}
+
+/// The mixed cost `μλ·T + (1 − μ)·E` of sampled rows (trapezoid in time; electrical
+/// energy from the dense actuator check).
+pub(crate) fn dense_cost(
+    problem: &Problem,
+    rows: &[crate::trajectory::EvaluatedRow],
+    check: &crate::DenseCheck,
+) -> f64 {
+    let (mu, lambda) = match problem.task().cost {
+        CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
+        _ => (1.0, 1.0),
+    };
+    let t = rows.last().map_or(0.0, |r| r.row.t) - rows.first().map_or(0.0, |r| r.row.t);
+    mu * lambda * t + (1.0 - mu) * dense_energy(problem, rows, check)
+}
+
+/// The energy of the task's definition over sampled rows (trapezoid in time).
+pub(crate) fn dense_energy(
+    problem: &Problem,
+    rows: &[crate::trajectory::EvaluatedRow],
+    check: &crate::DenseCheck,
+) -> f64 {
+    let trap = |f: &dyn Fn(&crate::trajectory::EvaluatedRow) -> f64| {
+        rows.windows(2)
+            .map(|w| 0.5 * (f(&w[0]) + f(&w[1])) * (w[1].row.t - w[0].row.t))
+            .sum::<f64>()
+    };
+    match problem.energy_definition() {
+        EnergyDefinition::Electrical => check
+            .actuator
+            .as_ref()
+            .map_or(f64::NAN, |a| a.electrical_energy_j),
+        EnergyDefinition::Mechanical => {
+            trap(&|r| r.id.forces.component_mul(&r.id.rates).abs().sum())
+        }
+        EnergyDefinition::Literal => trap(&|r| r.id.forces.dot(&r.id.rates)),
+    }
+}
+
+/// The mixed-cost-optimal timing of the decision's path (`mixed.rs`) on `mixed_grid`
+/// intervals with `mixed_levels` levels of `ṡ` (and the uniform clock's `1/t_f`), the
+/// constraints tightened by the node margin; sampled and dense-checked like a re-timing.
+pub(crate) fn mixed_timing(
+    problem: &Problem,
+    decision: &[f64],
+    o: &TimeOptimalOptions,
+) -> Result<(retime::Retimed, retime::TimingReport), retime::RetimeError> {
+    let start = std::time::Instant::now();
+    let path = retime::path_of(problem, decision);
+    let (grid, points) = retime::uniform_points(problem, &path, o.mixed_grid)?;
+    let m = problem.task().resolution.node_margin;
+    let tp = retime::timing_problem(problem, &grid, &points, m)?;
+    let fastest = topp::solve(&tp, &topp::Options::default()).map_err(retime::timing_error)?;
+    let setup_time_s = start.elapsed().as_secs_f64();
+    let tf = problem.travel_time(decision);
+    let levels = mixed::levels(&tp, &fastest, o.mixed_levels, &[1.0 / (tf * tf)]);
+    let (mu, lambda) = match problem.task().cost {
+        CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
+        _ => (1.0, 1.0),
+    };
+    let solve = std::time::Instant::now();
+    let g =
+        mixed::optimal(problem, &tp, &points, &levels, mu * lambda, 1.0 - mu).ok_or_else(|| {
+            retime::RetimeError::Timing("no timing of this path on the levels of ṡ".into())
+        })?;
+    let solve_time_s = solve.elapsed().as_secs_f64();
+    let samples = problem.task().resolution.check_samples;
+    let rate_hz = (samples - 1) as f64 / g.solution.total_time;
+    let (rows, failed) = retime::sample_uniform(problem, &path, &g.solution, rate_hz, 1.0);
+    let check = crate::check(problem, &rows, failed);
+    // Three inner samples per interval, as the re-timing's own interval check.
+    let interval_check = retime::check_intervals(problem, &path, &g.solution, 3);
+    let r = retime::Retimed {
+        solution: g.solution,
+        rows,
+        check,
+        interval_check,
+        refinements: 0,
+        setup_time_s,
+        solve_time_s,
+        smooth: None,
+        slowdown: 1.0,
+        thermal_slowdown: 1.0,
+    };
+    let options = retime::RetimeOptions {
+        grid: o.mixed_grid,
+        rate_hz,
+        margin: m,
+        slowdown: 1.0,
+        smooth: None,
+    };
+    let mut report = r.report(&options, problem.evaluate(decision).travel_time);
+    report.method = "mixed-cost optimal (dynamic programming over (s, ṡ) levels)".into();
+    Ok((r, report))
+}
+
+/// The dense check the constraint-point rounds work from, on the clock the plan will be
+/// written with: under the time-optimal option the final timing's rows (with the
+/// continuous singularity test), otherwise (or where the mixed cost keeps the uniform
+/// clock) the uniform clock's. Returns the rows, the check and their clock.
+pub(crate) fn rounds_check(
+    problem: &Problem,
+    decision: &[f64],
+) -> (
+    Vec<crate::trajectory::EvaluatedRow>,
+    crate::DenseCheck,
+    Clock,
+) {
+    match final_rows_with_clock(problem, decision) {
+        Some((rows, mut check, _, clock)) => {
+            crate::constraints::apply_det_refinement(problem, decision, &mut check);
+            (rows, check, clock)
+        }
+        None => {
+            let (rows, check) = crate::rounds::dense_check(problem, decision);
+            (rows, check, Clock::Uniform(problem.travel_time(decision)))
+        }
+    }
+}
