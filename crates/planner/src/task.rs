@@ -324,9 +324,11 @@ impl Default for SearchSpec {
 
 impl SearchSpec {
     /// The box in use: `search.box` if given; otherwise `"workspace"`, except under
-    /// `"timing": "time-optimal"`, where the constraint-point rounds do not run and the
-    /// workspace box was measured to leave the swarm infeasible on 2 of 5 seeds
-    /// (docs/planner.md), so the default stays `"margin"` there.
+    /// `"timing": "time-optimal"`, where the workspace box was measured to leave one seed
+    /// of ten (seed 9 of `time-optimal.json`) with a final timing above the actuators' RMS
+    /// rating, which the constraint-point rounds cannot repair (an integral, not a limit
+    /// at an instant), while the margin box planned all ten feasible (docs/planner.md),
+    /// so the default stays `"margin"` there.
     pub fn resolved(&self, timing: &crate::TimingSpec) -> SearchBox {
         match (self.kind, timing) {
             (Some(k), _) => k,
