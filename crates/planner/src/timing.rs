@@ -53,7 +53,19 @@ pub struct TimeOptimalOptions {
     /// The smooth option for the final plan (window in `s`, see
     /// [`crate::retime::RetimeOptions::smooth`]); the swarm scores the bang-bang optimum.
     pub smooth: Option<f64>,
+    /// Mixed cost: levels of `ṡ` of the final plan's mixed-cost-optimal timing
+    /// (dynamic programming, `timing/mixed.rs`); 0 = not used.
+    pub mixed_levels: usize,
+    /// Mixed cost: grid intervals of that dynamic programme.
+    pub mixed_grid: usize,
 }
+
+/// Default `mixed_levels`: 600 levels of `ṡ²`, so that one step between neighbours at
+/// the default grid is an `s̈` of about 2.5 % of the largest the time-optimal timing
+/// reaches on the chapter's paths (the uniform clock's own level is always added).
+pub(crate) const DEFAULT_MIXED_LEVELS: usize = 600;
+/// Default `mixed_grid`: 200 intervals.
+pub(crate) const DEFAULT_MIXED_GRID: usize = 200;
 
 impl Default for TimeOptimalOptions {
     fn default() -> Self {
@@ -61,6 +73,8 @@ impl Default for TimeOptimalOptions {
             grid: 150,
             final_grid: 1000,
             smooth: None,
+            mixed_levels: DEFAULT_MIXED_LEVELS,
+            mixed_grid: DEFAULT_MIXED_GRID,
         }
     }
 }
@@ -119,10 +133,17 @@ pub(crate) fn validate(task: &Task) -> Result<(), TaskError> {
     for (name, v) in [
         ("timing.time-optimal.grid", o.grid),
         ("timing.time-optimal.final_grid", o.final_grid),
+        ("timing.time-optimal.mixed_grid", o.mixed_grid),
     ] {
         if !(2..=100_000).contains(&v) {
             return Err(invalid(name, format!("must be in [2, 100000], got {v}")));
         }
+    }
+    if o.mixed_levels == 1 || o.mixed_levels > 2000 {
+        return Err(invalid(
+            "timing.time-optimal.mixed_levels",
+            format!("must be 0 (off) or in [2, 2000], got {}", o.mixed_levels),
+        ));
     }
     if let Some(w) = o.smooth {
         if !(w > 0.0 && w <= 0.5) {
@@ -180,30 +201,45 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     // clock prices its Simpson nodes.
     let n_seg = problem.n_segments();
     let mut machine = crate::machine::NodeTracker::screened(problem.robot(), n_seg, m);
-    for j in 0..=n {
-        let s = j as f64 / n as f64;
-        if let Some(tracker) = &mut machine {
-            let (x, _, _) = retime::geometry(problem, &path, s, &mut buf);
-            let seg = ((s * n_seg as f64) as usize).min(n_seg - 1);
-            tracker.observe(problem.robot(), seg, &x);
-        }
-        match retime::path_point(problem, &path, s, &mut buf) {
+    // The timing grid: `n` equal intervals, and the constraint points (path parameters,
+    // see `rounds.rs`) with their own margin. At the points only the timing's limits are
+    // added here; their timing-independent limits are priced below, by `point_penalty`.
+    let pm = problem.point_margin();
+    let mut margins: Vec<f64> = Vec::with_capacity(n + 1);
+    let mut kin = dynamics::Kinematics::default();
+    for (s, is_point) in timing_grid(n, problem.constraint_points()) {
+        match retime::path_point_with_kinematics(problem, &path, s, &mut buf, &mut kin) {
             Ok(pt) => {
-                if pt.at_rest.det_jacobian.signum() != problem.det_sign() {
-                    v.det_sign_flips += 1;
+                if !is_point {
+                    if let Some(tracker) = &mut machine {
+                        let seg = ((s * n_seg as f64) as usize).min(n_seg - 1);
+                        tracker.observe_kinematics(problem.robot(), seg, &kin);
+                    }
+                    if pt.at_rest.det_jacobian.signum() != problem.det_sign() {
+                        v.det_sign_flips += 1;
+                    }
+                    for i in 0..6 {
+                        let l = pt.at_rest.lengths[i] - offset(i);
+                        min_len[i] = min_len[i].min(l);
+                        max_len[i] = max_len[i].max(l);
+                    }
                 }
-                for i in 0..6 {
-                    let l = pt.at_rest.lengths[i] - offset(i);
-                    min_len[i] = min_len[i].min(l);
-                    max_len[i] = max_len[i].max(l);
-                }
-                static_excess = static_excess.max(pt.at_rest.forces.amax() - lim.f_max * (1.0 - m));
+                let mj = if is_point { pm } else { m };
+                static_excess =
+                    static_excess.max(pt.at_rest.forces.amax() - lim.f_max * (1.0 - mj));
                 grid.push(s);
                 points.push(pt);
+                margins.push(mj);
             }
             Err(_) => v.singular_nodes += 1,
         }
     }
+    pen += crate::constraints::point_penalty(
+        problem,
+        &path,
+        crate::constraints::PointLimits::Geometric,
+        &mut v,
+    );
     for i in 0..6 {
         if min_len[i].is_finite() {
             pen += penalty(
@@ -246,7 +282,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
         return failed(pen.max(SINGULAR_NODE_PENALTY), v);
     }
     // The tightening of the in-swarm node checks applies to the timing's limits too.
-    let solution = retime::timing_problem(problem, &grid, &points, m)
+    let solution = retime::timing_problem_with(problem, &grid, &points, |j| margins[j])
         .ok()
         .and_then(|tp| topp::solve(&tp, &topp::Options::default()).ok());
     let Some(sol) = solution else {
@@ -314,6 +350,24 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     }
 }
 
+/// The swarm's timing grid: `n` equal intervals of `s`, merged with the constraint
+/// points `extra` (clamped into `[0, 1]`; one closer than `1e-9` to a grid point is that
+/// grid point, as a zero-length interval has no timing); `(s, is_constraint_point)` in
+/// increasing `s`.
+pub(crate) fn timing_grid(n: usize, extra: &[f64]) -> Vec<(f64, bool)> {
+    let mut out: Vec<(f64, bool)> = (0..=n).map(|j| (j as f64 / n as f64, false)).collect();
+    for &s in extra {
+        let s = s.clamp(0.0, 1.0);
+        let k = out.partition_point(|p| p.0 < s);
+        let near = |q: usize| out.get(q).is_some_and(|p| (p.0 - s).abs() < 1e-9);
+        if near(k) || (k > 0 && near(k - 1)) {
+            continue;
+        }
+        out.insert(k, (s, true));
+    }
+    out
+}
+
 /// `∫Σ|f|dt`, `∫Σ|f l̇|dt`, `∫fᵀl̇ dt` of the optimal timing slowed by `κ`, trapezoid in
 /// time over the grid (node `j` with the `s̈` of the interval it starts, the last node
 /// with the last interval's), and the largest `|f_i|` at the nodes.
@@ -343,70 +397,10 @@ fn integrals(sol: &topp::Solution, points: &[PathPoint], kappa: f64) -> (f64, f6
     (acc.0, acc.1, acc.2, max_f)
 }
 
-/// The final plan under the time-optimal timing: re-time the best path on `final_grid`
-/// with refinement (slowed to the requested time under the mixed cost), sampled with as
-/// many rows as the uniform check would have.
-pub(crate) fn finish(
-    problem: &Problem,
-    decision: &[f64],
-    o: &TimeOptimalOptions,
-) -> Result<(retime::Retimed, retime::TimingReport), retime::RetimeError> {
-    let samples = problem.task().resolution.check_samples;
-    // First a solve for the time, to set the rate so the rows number `check_samples`.
-    let mut options = retime::RetimeOptions {
-        grid: o.final_grid,
-        rate_hz: 1.0,
-        margin: retime::DEFAULT_RETIME_MARGIN,
-        slowdown: 1.0,
-        smooth: o.smooth,
-    };
-    let probe = retime::retime(problem, decision, &options)?;
-    let t_star = probe.solution.total_time * probe.slowdown;
-    // The mixed cost's timing: the requested travel time, raised to the optimum.
-    if let CostSpec::Mixed { .. } = problem.task().cost {
-        options.slowdown = (problem.travel_time(decision) / t_star).max(1.0);
-    }
-    options.rate_hz = (samples - 1) as f64 / (t_star * options.slowdown);
-    let r = retime::retime(problem, decision, &options)?;
-    // "Before": the swarm's own estimate (coarse grid, node margin).
-    let report = r.report(&options, problem.evaluate(decision).travel_time);
-    Ok((r, report))
-}
-
-/// Rows, dense check and timing report of the final plan under the time-optimal timing;
-/// `None` under the uniform clock. If the best path cannot be re-timed (the swarm found
-/// no timeable path), its uniform-clock rows are checked instead and the failure is
-/// added to the violations.
-pub(crate) fn final_rows(
-    problem: &Problem,
-    decision: &[f64],
-) -> Option<(
-    Vec<crate::trajectory::EvaluatedRow>,
-    crate::DenseCheck,
-    Option<retime::TimingReport>,
-)> {
-    let TimingSpec::TimeOptimal(o) = problem.task().timing else {
-        return None;
-    };
-    // The mixed cost chose the uniform clock for this path: its rows and check, as without
-    // the option.
-    if uniform_is_better(problem, decision, &evaluate_optimal(problem, decision, &o)) {
-        return None;
-    }
-    Some(match finish(problem, decision, &o) {
-        Ok((r, report)) => (r.rows, r.check, Some(report)),
-        Err(e) => {
-            let n = problem.task().resolution.check_samples;
-            let (rows, failed) = crate::sample(problem, decision, n);
-            let mut check = crate::check(problem, &rows, failed);
-            check.feasible = false;
-            check
-                .violations
-                .push(format!("time-optimal timing failed: {e}"));
-            (rows, check, None)
-        }
-    })
-}
-
+mod final_plan;
+pub(crate) use final_plan::{Clock, final_rows, rounds_check};
+#[cfg(test)]
+use final_plan::{dense_cost, dense_energy, mixed_timing};
+pub(crate) mod mixed;
 #[cfg(test)]
 mod tests;

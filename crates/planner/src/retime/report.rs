@@ -27,6 +27,8 @@ pub struct TimingReport {
     pub t_f_after: f64,
     /// `κ`: the timing slowed uniformly by this factor (1 = time-optimal).
     pub slowdown: f64,
+    /// The part of `slowdown` that the RMS (thermal) limit asked for (1 = none).
+    pub thermal_slowdown: f64,
     /// The smooth option's result.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub smooth: Option<SmoothReport>,
@@ -40,6 +42,25 @@ pub struct TimingReport {
     pub force_integral_ns: f64,
     /// `∫ Σ|f_i l̇_i| dt` of the sampled trajectory (trapezoid), J.
     pub actuator_energy_j: f64,
+    /// Under the mixed cost: every timing of the final path that was compared, on its
+    /// dense check (the kept one has the lowest cost among the feasible).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub candidates: Vec<TimingCandidate>,
+}
+
+/// One timing of the final path compared under the mixed cost.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimingCandidate {
+    /// `uniform`, `slowed time-optimal` or `mixed-cost optimal`.
+    pub timing: String,
+    /// Travel time, s.
+    pub t_f: f64,
+    /// Energy of the task's definition on the dense rows, J.
+    pub energy_j: f64,
+    /// `μλ·t_f + (1 − μ)·E`.
+    pub cost: f64,
+    /// Whether it passed the dense check.
+    pub feasible: bool,
 }
 
 impl Retimed {
@@ -61,12 +82,14 @@ impl Retimed {
             t_f_before,
             t_f_after: self.solution.total_time * self.slowdown,
             slowdown: self.slowdown,
+            thermal_slowdown: self.thermal_slowdown,
             smooth: self.smooth,
             setup_time_s: self.setup_time_s,
             solve_time_s: self.solve_time_s,
             interval_check: self.interval_check,
             force_integral_ns: trap(&|r| r.id.forces.abs().sum()),
             actuator_energy_j: trap(&|r| r.id.forces.component_mul(&r.id.rates).abs().sum()),
+            candidates: Vec::new(),
         }
     }
 }
