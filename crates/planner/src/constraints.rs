@@ -357,11 +357,11 @@ pub(crate) fn apply_det_refinement(problem: &Problem, decision: &[f64], check: &
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::rounds::dense_check;
 
-    fn problem_on(robot_file: &str, extra: &str) -> Problem {
+    pub(crate) fn problem_on(robot_file: &str, extra: &str) -> Problem {
         let robot = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../data/robots")
             .join(robot_file);
@@ -380,7 +380,7 @@ mod tests {
     }
 
     /// Largest `|f_i|` over the Simpson nodes and over a dense sampling of the path.
-    fn force_peaks(p: &Problem, d: &[f64]) -> (f64, f64) {
+    pub(crate) fn force_peaks(p: &Problem, d: &[f64]) -> (f64, f64) {
         let spline = p.spline(d);
         let m = p.task().resolution.simpson_intervals;
         let nodes = p.n_segments() * m;
@@ -405,7 +405,7 @@ mod tests {
     }
 
     /// The shipped `time` plan's path (seed 1; singularity-free) at travel time `t_f`.
-    const TIME_PLAN: [f64; 6] = [
+    pub(crate) const TIME_PLAN: [f64; 6] = [
         0.9981470646960399,
         0.7949785912251642,
         0.3583821123972552,

@@ -78,62 +78,26 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
     settings.record_history = true;
     let max_iterations = settings.max_iterations;
     let guess = problem.straight_line_guess();
-    let mut solver = pso::Solver::new(&settings, problem.bounds())
-        .initial_guess(guess)
-        .observer(|info: &pso::IterationInfo<'_>| {
-            let feasible = problem.evaluate(info.best_position).violations.is_clean();
-            progress(&Progress {
-                iteration: info.iteration,
-                max_iterations,
-                best: info.best_cost,
-                feasible,
-                evaluations: info.evaluations,
-            })
-        });
-    let result = solver.run(problem)?;
-    // Local refinement stage (refine.rs): a small-step CMA-ES from the swarm's best point;
-    // never worse than it.
-    let (refined, refine) = match crate::refine::refine(problem, &result.best_position)? {
-        Some((x, report)) => (x, Some(report)),
-        None => (result.best_position.clone(), None),
+    let observer = |info: &pso::IterationInfo<'_>| {
+        let feasible = problem.evaluate(info.best_position).violations.is_clean();
+        progress(&Progress {
+            iteration: info.iteration,
+            max_iterations,
+            best: info.best_cost,
+            feasible,
+            evaluations: info.evaluations,
+        })
     };
+    let GlobalOutcome {
+        swarm: result,
+        refined,
+        refine,
+    } = global_stage(problem, &settings, guess, observer)?;
     // Continuous-feasibility stage (rounds.rs): constraint-point rounds from the refined
     // point. `best` is the final decision vector.
     let mut rounds = crate::rounds::constraint_rounds(problem, refined);
-    // Global restart: rounds that end infeasible usually mean the swarm's basin is on the
-    // wrong side of a limit (two legs passing through each other), which a local
-    // re-optimisation cannot leave. Run the swarm and the refinement once more on the
-    // problem with the constraint points priced (seed + 1, the rounds' point as initial
-    // guess), then the rounds; keep it only if it passes the dense check.
-    if rounds.checked.as_ref().is_some_and(|(_, c)| !c.feasible) && !rounds.report.points.is_empty()
-    {
-        let mut again = settings.clone();
-        again.seed = settings.seed.wrapping_add(1);
-        again.record_history = false;
-        let with_points = &rounds.problem;
-        let r2 = pso::Solver::new(&again, with_points.bounds())
-            .initial_guess(rounds.decision.clone())
-            .run(with_points)?;
-        let (refined2, refine2) = match crate::refine::refine(with_points, &r2.best_position)? {
-            Some((x, report)) => (x, report.evaluations),
-            None => (r2.best_position.clone(), 0),
-        };
-        let second = crate::rounds::constraint_rounds(with_points, refined2);
-        let feasible = second.checked.as_ref().is_some_and(|(_, c)| c.feasible);
-        let restart = crate::rounds::GlobalRestart {
-            feasible,
-            evaluations: r2.evaluations + refine2 + second.report.evaluations,
-        };
-        if feasible {
-            let mut report = second.report.clone();
-            report.rounds += rounds.report.rounds;
-            report.evaluations += rounds.report.evaluations;
-            let mut fa = rounds.report.feasible_after.clone();
-            fa.extend(second.report.feasible_after.iter().copied());
-            report.feasible_after = fa;
-            rounds = crate::rounds::RoundsOutcome { report, ..second };
-        }
-        rounds.report.global_restart = Some(restart);
+    if restart_needed(&rounds) {
+        rounds = global_restart(&settings, rounds)?;
     }
     let (problem, best) = (&rounds.problem, rounds.decision.clone());
     let evaluation = problem.evaluate(&best);
@@ -182,6 +146,87 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
         timing,
         refine,
     })
+}
+
+/// What [`global_stage`] found.
+struct GlobalOutcome {
+    /// The swarm's run.
+    swarm: pso::PsoResult,
+    /// The refined best point (the swarm's best with `"refine": false`).
+    refined: Vec<f64>,
+    /// The refinement's report (`None` with `"refine": false`).
+    refine: Option<crate::RefineReport>,
+}
+
+/// The global stage, shared by the main run and the global restart: the swarm with
+/// `settings` from `guess` (particle 0), then the local refinement (refine.rs, a
+/// small-step CMA-ES) from the swarm's best, which is never worse than it.
+fn global_stage<B: pso::Observer>(
+    problem: &Problem,
+    settings: &pso::Settings,
+    guess: Vec<f64>,
+    observer: B,
+) -> Result<GlobalOutcome, pso::PsoError> {
+    let swarm = pso::Solver::new(settings, problem.bounds())
+        .initial_guess(guess)
+        .observer(observer)
+        .run(problem)?;
+    let (refined, refine) = match crate::refine::refine(problem, &swarm.best_position)? {
+        Some((x, report)) => (x, Some(report)),
+        None => (swarm.best_position.clone(), None),
+    };
+    Ok(GlobalOutcome {
+        swarm,
+        refined,
+        refine,
+    })
+}
+
+/// Whether the rounds ended infeasible with constraint points in use, the case for
+/// [`global_restart`] (without points the restart would see the same problem).
+fn restart_needed(rounds: &crate::rounds::RoundsOutcome) -> bool {
+    rounds.checked.as_ref().is_some_and(|(_, c)| !c.feasible) && !rounds.report.points.is_empty()
+}
+
+/// The global restart after rounds that ended infeasible: that usually means the swarm's
+/// basin is on the wrong side of a limit (two legs passing through each other), which a
+/// local re-optimisation cannot leave. Run the [`global_stage`] once more on the problem
+/// with the constraint points priced (`settings`' seed + 1, the rounds' point as the
+/// initial guess), then the rounds; keep its result only if it passes the dense check.
+/// Either way `global_restart` of the report says what it did.
+fn global_restart(
+    settings: &pso::Settings,
+    mut rounds: crate::rounds::RoundsOutcome,
+) -> Result<crate::rounds::RoundsOutcome, pso::PsoError> {
+    let mut again = settings.clone();
+    again.seed = settings.seed.wrapping_add(1);
+    again.record_history = false;
+    let with_points = &rounds.problem;
+    let stage = global_stage(
+        with_points,
+        &again,
+        rounds.decision.clone(),
+        pso::NoObserver,
+    )?;
+    let second = crate::rounds::constraint_rounds(with_points, stage.refined);
+    let feasible = second.checked.as_ref().is_some_and(|(_, c)| c.feasible);
+    let restart = crate::rounds::GlobalRestart {
+        feasible,
+        evaluations: stage.swarm.evaluations
+            + stage.refine.map_or(0, |r| r.evaluations)
+            + second.report.evaluations,
+    };
+    if feasible {
+        let mut report = second.report.clone();
+        report.rounds += rounds.report.rounds;
+        report.evaluations += rounds.report.evaluations;
+        let mut fa = rounds.report.feasible_after.clone();
+        fa.extend(second.report.feasible_after.iter().copied());
+        report.feasible_after = fa;
+        rounds = crate::rounds::RoundsOutcome { report, ..second };
+    }
+    rounds.report.global_restart = Some(restart);
+    Ok(rounds)
 }
 
 /// The cost part of the summary.
@@ -291,5 +336,111 @@ impl Plan {
             constraint_rounds: self.constraint_rounds.clone(),
             refine: self.refine.clone(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::tests::{TIME_PLAN, force_peaks, problem_on};
+    use crate::rounds::{RoundsOutcome, RoundsReport, dense_check};
+
+    /// The shipped `time` plan's path run in 4 s on the machine without joint limits,
+    /// rate limits out of the way: its force peaks between two Simpson nodes.
+    const RATES: &str = r#""ldot_max": 100.0, "lddot_max": 100.0"#;
+
+    fn fast_path() -> Vec<f64> {
+        let mut d = TIME_PLAN.to_vec();
+        d.push(4.0);
+        d
+    }
+
+    /// Rounds that "ended" infeasible, built by hand: the fast path under `limits` it
+    /// breaks, with the violating instants priced as constraint points. The optimiser
+    /// budget is tiny (10 particles × 10 iterations, a 200-evaluation refinement, 2
+    /// rounds) so the test stays fast.
+    fn infeasible_rounds(limits: &str) -> (pso::Settings, RoundsOutcome) {
+        let p = problem_on(
+            "chapter-no-spin.json",
+            &format!(
+                r#", "limits": {{{limits}}}, "resolution": {{"node_margin": 0.0, "constraint_rounds": 2}},
+                   "optimizer": {{"particles": 10, "max_iterations": 10}}, "refine": {{"evaluations": 200}}"#
+            ),
+        );
+        let d = fast_path();
+        let (rows, check) = dense_check(&p, &d);
+        assert!(!check.feasible, "construction: the path must break f_max");
+        let points = crate::constraints::violating_instants(&p, &rows, &check, p.travel_time(&d));
+        assert!(
+            !points.is_empty(),
+            "construction: the violation must be seen"
+        );
+        let with = p.with_constraint_points(points.clone(), 0.0);
+        let checked = dense_check(&with, &d);
+        let mut settings = p.task().optimizer.clone();
+        settings.seed = p.task().seed;
+        let outcome = RoundsOutcome {
+            problem: with,
+            decision: d,
+            checked: Some(checked),
+            report: RoundsReport {
+                rounds: 1,
+                max_rounds: 2,
+                points,
+                feasible_after: vec![false, false],
+                evaluations: 0,
+                skipped: None,
+                global_restart: None,
+            },
+        };
+        (settings, outcome)
+    }
+
+    #[test]
+    fn the_global_restart_replaces_infeasible_rounds_by_its_feasible_result() {
+        let (node, dense) = force_peaks(
+            &problem_on(
+                "chapter-no-spin.json",
+                &format!(r#", "limits": {{"f_max": 1e5, {RATES}}}"#),
+            ),
+            &fast_path(),
+        );
+        assert!(
+            dense > node + 1.0,
+            "construction: peak {dense} N vs nodes {node} N"
+        );
+        let f_max = 0.5 * (node + dense);
+        let (settings, outcome) = infeasible_rounds(&format!(r#""f_max": {f_max}, {RATES}"#));
+        assert!(restart_needed(&outcome));
+        let out = global_restart(&settings, outcome).unwrap();
+        let r = out.report.global_restart.clone().expect("the restart ran");
+        // Travel time is free up to 30 s: a slower path keeps f_max, and the restart's
+        // swarm (seed + 1) and rounds find one.
+        assert!(r.feasible, "{r:?}");
+        assert!(r.evaluations > 0);
+        let (_, recheck) = dense_check(&out.problem, &out.decision);
+        assert!(recheck.feasible, "{:?}", recheck.violations);
+        assert_ne!(out.decision, fast_path(), "the restart's point was kept");
+        // The report adds the restart's rounds to the first ones.
+        assert_eq!(out.report.feasible_after[..2], [false, false]);
+        assert_eq!(out.report.feasible_after.last(), Some(&true));
+        assert!(out.report.rounds >= 1);
+        assert!(!restart_needed(&out));
+    }
+
+    #[test]
+    fn an_infeasible_restart_keeps_the_rounds_point() {
+        // A leg-speed limit no path can keep: the move changes some leg's length by
+        // tens of centimetres, which takes more than 0.001 m/s even over the longest
+        // travel time (30 s). The restart must report failure and change nothing.
+        let (settings, outcome) = infeasible_rounds(r#""ldot_max": 0.001, "lddot_max": 100.0"#);
+        assert!(restart_needed(&outcome));
+        let before = outcome.clone();
+        let out = global_restart(&settings, outcome).unwrap();
+        let r = out.report.global_restart.clone().expect("the restart ran");
+        assert!(!r.feasible && r.evaluations > 0, "{r:?}");
+        assert_eq!(out.decision, before.decision);
+        assert_eq!(out.report.points, before.report.points);
+        assert_eq!(out.report.feasible_after, before.report.feasible_after);
     }
 }
