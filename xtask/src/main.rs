@@ -78,6 +78,14 @@ enum Task {
         /// CI-size smoke run: 2 tasks, 2 seeds, 10 particles × 10 iterations.
         #[arg(long)]
         quick: bool,
+        /// Gaps against this reference file's best per task (`data/quality/reference.csv`)
+        /// instead of the best of this run.
+        #[arg(long, value_name = "FILE")]
+        reference: Option<PathBuf>,
+        /// Lower this reference file's rows with the feasible runs that beat them (the
+        /// file is created if missing).
+        #[arg(long, value_name = "FILE")]
+        update_reference: Option<PathBuf>,
     },
 }
 
@@ -100,6 +108,8 @@ fn main() -> ExitCode {
             simpson,
             out,
             quick,
+            reference,
+            update_reference,
         } => quality::run(&quality::Options {
             tasks,
             seeds,
@@ -108,6 +118,8 @@ fn main() -> ExitCode {
             simpson,
             out,
             quick,
+            reference,
+            update_reference,
         }),
         Task::Figures { out, quick, seeds } => {
             figures::run(&figures::Options { out, quick, seeds })

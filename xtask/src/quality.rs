@@ -11,6 +11,12 @@
 //!
 //! Runs are sequential (each plan evaluates its swarm on all rayon threads), so wall
 //! times are those of one plan on the whole machine; results are seed-deterministic.
+//!
+//! `--reference FILE` measures the gaps against the stored best of each task instead
+//! (see [`reference`]), `--update-reference FILE` lowers that file's rows with this
+//! invocation's feasible runs.
+
+mod reference;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -33,6 +39,8 @@ pub(crate) struct Options {
     pub(crate) simpson: Option<Vec<usize>>,
     pub(crate) out: Option<PathBuf>,
     pub(crate) quick: bool,
+    pub(crate) reference: Option<PathBuf>,
+    pub(crate) update_reference: Option<PathBuf>,
 }
 
 /// `--quick`: 2 tasks, 2 seeds, a budget of 10 particles × 10 iterations and a
@@ -54,18 +62,38 @@ pub(crate) struct Run {
     pub(crate) feasible: bool,
     pub(crate) cost: f64,
     pub(crate) swarm_cost: f64,
+    /// After the refinement, before the constraint-point rounds.
+    pub(crate) refine_cost: f64,
     pub(crate) wall_s: f64,
     pub(crate) refine_wall_s: f64,
 }
 
 /// Run the command; the table goes to stdout.
 pub(crate) fn run(o: &Options) -> Result<ExitCode> {
+    // Read the reference first: a bad file fails before an hour of planning.
+    let given = match &o.reference {
+        Some(p) => Some(reference::read(p, false)?),
+        None => None,
+    };
+    let mut to_update = match &o.update_reference {
+        Some(p) => Some(reference::read(p, true)?),
+        None => None,
+    };
     let runs = measure(o)?;
-    print!("{}", table(&runs, o.factor));
+    print!("{}", table(&runs, o.factor, given.as_ref()));
     if let Some(out) = &o.out {
         planner::write_atomic(out, csv(&runs)?.as_bytes())
             .with_context(|| format!("writing {}", out.display()))?;
         eprintln!("wrote {}", out.display());
+    }
+    if let (Some(path), Some(r)) = (&o.update_reference, &mut to_update) {
+        let changed = reference::update(r, &runs, &reference::commit(&workspace_root()));
+        planner::write_atomic(path, reference::to_csv(r)?.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+        eprintln!(
+            "{changed} reference rows lowered or added in {}",
+            path.display()
+        );
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -160,10 +188,10 @@ fn plan_one(name: &str, t: Task, robot: &Robot, factor: u32) -> Result<Run> {
     let plan = planner::plan(&problem, |_| {}).with_context(|| format!("planning {name}"))?;
     let wall_s = clock.elapsed().as_secs_f64();
     let cost = plan.evaluation.pseudo_cost;
-    let (swarm_cost, refine_wall_s) = plan
-        .refine
-        .as_ref()
-        .map_or((cost, 0.0), |r| (r.cost_before, r.wall_time_s));
+    let (swarm_cost, refine_cost, refine_wall_s) =
+        plan.refine.as_ref().map_or((cost, cost, 0.0), |r| {
+            (r.cost_before, r.cost_after, r.wall_time_s)
+        });
     Ok(Run {
         task: name.to_string(),
         control_points: cp,
@@ -173,6 +201,7 @@ fn plan_one(name: &str, t: Task, robot: &Robot, factor: u32) -> Result<Run> {
         feasible: plan.check.feasible,
         cost,
         swarm_cost,
+        refine_cost,
         wall_s,
         refine_wall_s,
     })
@@ -219,7 +248,10 @@ pub(crate) struct Row {
     pub(crate) best: f64,
     pub(crate) worst: f64,
     pub(crate) swarm_median: f64,
-    /// `(median − best at any budget) / |best|`, per cent.
+    /// Median after the refinement (before the constraint-point rounds).
+    pub(crate) refine_median: f64,
+    /// `(median − best at any budget) / |best|`, per cent (best: the reference's when
+    /// one is given).
     pub(crate) gap_pct: f64,
     /// `(worst − best at any budget) / |best|`, per cent.
     pub(crate) worst_gap_pct: f64,
@@ -227,7 +259,7 @@ pub(crate) struct Row {
     pub(crate) refine_wall_median_s: f64,
 }
 
-pub(crate) fn rows(runs: &[Run]) -> Vec<Row> {
+pub(crate) fn rows(runs: &[Run], reference: Option<&reference::Reference>) -> Vec<Row> {
     let mut keys: Vec<(String, usize, usize)> = Vec::new();
     for r in runs {
         let k = (r.task.clone(), r.control_points, r.simpson);
@@ -241,13 +273,17 @@ pub(crate) fn rows(runs: &[Run]) -> Vec<Row> {
             .iter()
             .filter(|r| r.task == task && r.control_points == cp && r.simpson == si)
             .collect();
-        let best_any = group.iter().map(|r| r.cost).fold(f64::INFINITY, f64::min);
+        let best_any = match reference {
+            Some(r) => r.get(&(task.clone(), cp, si)).map_or(f64::NAN, |b| b.cost),
+            None => group.iter().map(|r| r.cost).fold(f64::INFINITY, f64::min),
+        };
         let mut factors: Vec<u32> = group.iter().map(|r| r.factor).collect();
         factors.dedup();
         for f in factors {
             let g: Vec<&&Run> = group.iter().filter(|r| r.factor == f).collect();
             let mut costs: Vec<f64> = g.iter().map(|r| r.cost).collect();
             let mut swarm: Vec<f64> = g.iter().map(|r| r.swarm_cost).collect();
+            let mut refined: Vec<f64> = g.iter().map(|r| r.refine_cost).collect();
             let mut wall: Vec<f64> = g.iter().map(|r| r.wall_s).collect();
             let mut rwall: Vec<f64> = g.iter().map(|r| r.refine_wall_s).collect();
             let med = median(&mut costs);
@@ -264,6 +300,7 @@ pub(crate) fn rows(runs: &[Run]) -> Vec<Row> {
                 best: costs[0],
                 worst,
                 swarm_median: median(&mut swarm),
+                refine_median: median(&mut refined),
                 gap_pct: gap(med),
                 worst_gap_pct: gap(worst),
                 wall_median_s: median(&mut wall),
@@ -275,7 +312,7 @@ pub(crate) fn rows(runs: &[Run]) -> Vec<Row> {
 }
 
 /// The Markdown table printed to stdout.
-pub(crate) fn table(runs: &[Run], factor: u32) -> String {
+pub(crate) fn table(runs: &[Run], factor: u32, reference: Option<&reference::Reference>) -> String {
     let mut s = String::new();
     if factor > 1 {
         let _ = writeln!(
@@ -285,17 +322,25 @@ pub(crate) fn table(runs: &[Run], factor: u32) -> String {
     }
     let _ = writeln!(
         s,
-        "gaps relative to the best cost of the row's group (task, cp, simpson) at any budget"
+        "{}",
+        if reference.is_some() {
+            "gaps relative to the reference best of the row's group (task, cp, simpson); NaN: no reference row"
+        } else {
+            "gaps relative to the best cost of the row's group (task, cp, simpson) at any budget"
+        }
     );
     let _ = writeln!(
         s,
-        "| task | cp | simpson | budget | feasible | median | best | worst | swarm median | gap median % | gap worst % | wall s | refine s |"
+        "| task | cp | simpson | budget | feasible | median | best | worst | swarm median | refined median | gap median % | gap worst % | wall s | refine s |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for r in rows(runs) {
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for r in rows(runs, reference) {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | ×{} | {}/{} | {:.6} | {:.6} | {:.6} | {:.6} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {} | ×{} | {}/{} | {:.6} | {:.6} | {:.6} | {:.6} | {:.6} | {:.3} | {:.3} | {:.3} | {:.3} |",
             r.task,
             r.control_points,
             r.simpson,
@@ -306,6 +351,7 @@ pub(crate) fn table(runs: &[Run], factor: u32) -> String {
             r.best,
             r.worst,
             r.swarm_median,
+            r.refine_median,
             r.gap_pct,
             r.worst_gap_pct,
             r.wall_median_s,
@@ -327,6 +373,7 @@ pub(crate) fn csv(runs: &[Run]) -> Result<String> {
         "feasible",
         "pseudo_cost",
         "swarm_pseudo_cost",
+        "refined_pseudo_cost",
         "wall_s",
         "refine_wall_s",
     ])?;
@@ -340,6 +387,7 @@ pub(crate) fn csv(runs: &[Run]) -> Result<String> {
             r.feasible.to_string(),
             format!("{:e}", r.cost),
             format!("{:e}", r.swarm_cost),
+            format!("{:e}", r.refine_cost),
             format!("{:.4}", r.wall_s),
             format!("{:.4}", r.refine_wall_s),
         ])?;
@@ -363,20 +411,35 @@ mod tests {
             simpson: None,
             out: None,
             quick: true,
+            reference: None,
+            update_reference: None,
         };
         let runs = measure(&o).unwrap();
         assert_eq!(runs.len(), 2 * 2 * 2);
         for r in &runs {
             assert!(r.cost.is_finite() && r.cost <= r.swarm_cost, "{r:?}");
         }
-        let rows = rows(&runs);
-        assert_eq!(rows.len(), 4);
-        for r in &rows {
+        let rows_own = rows(&runs, None);
+        assert_eq!(rows_own.len(), 4);
+        for r in &rows_own {
             assert!(r.best <= r.median && r.median <= r.worst, "{r:?}");
             assert!(r.gap_pct >= 0.0 && r.worst_gap_pct >= r.gap_pct, "{r:?}");
+            assert!(r.refine_median <= r.swarm_median, "{r:?}");
         }
-        // In each group the best of either budget has gap 0 at its own budget's best.
-        let t = table(&runs, 2);
+        // Against a reference made of these runs the gaps are the same; against one a
+        // tenth lower (a better optimum known) they are larger.
+        let mut refr = reference::Reference::new();
+        reference::update(&mut refr, &runs, "test");
+        for (a, b) in rows(&runs, Some(&refr)).iter().zip(&rows_own) {
+            assert!((a.gap_pct - b.gap_pct).abs() < 1e-9, "{a:?} vs {b:?}");
+        }
+        for b in refr.values_mut() {
+            b.cost *= 0.9;
+        }
+        for (a, b) in rows(&runs, Some(&refr)).iter().zip(&rows_own) {
+            assert!(a.gap_pct > b.gap_pct + 1.0, "{a:?} vs {b:?}");
+        }
+        let t = table(&runs, 2, None);
         assert!(t.contains("| force-constant | 8 | 8 | ×1 | "), "{t}");
         let c = csv(&runs).unwrap();
         assert_eq!(c.lines().count(), 1 + runs.len());
