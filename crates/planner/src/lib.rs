@@ -52,9 +52,10 @@ pub use sanity::{
     WORK_LIMIT_EVALUATIONS,
 };
 pub use task::{
-    CostSpec, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_NODE_MARGIN, DEFAULT_POINT_MARGIN,
-    EnergyDefinition, LengthMeasure, Limits, MAX_CONSTRAINT_ROUNDS, Orientation, PenaltySpec,
-    PenaltyStyle, Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
+    CostSpec, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
+    DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, EnergyDefinition, LengthMeasure, Limits,
+    MAX_CONSTRAINT_ROUNDS, Orientation, PenaltySpec, PenaltyStyle, Resolution, SearchBox,
+    SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
 };
 pub use timing::{TimeOptimalOptions, TimingSpec};
 pub use workspace::{ANGLE_GRID, POSITION_GRID};

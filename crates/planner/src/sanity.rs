@@ -308,12 +308,12 @@ mod tests {
         )
         .unwrap();
         let e = SizeEstimate::of(&task("").unwrap(), 2);
-        // The default task: 40 × 351 swarm and 2000 refinement evaluations of 45 nodes,
-        // plus 351, plus 20001 check samples, plus 8 rounds of 20 × 61 evaluations and a
+        // The default task: 80 × 175 swarm and 2000 refinement evaluations of 45 nodes,
+        // plus 175, plus 20001 check samples, plus 8 rounds of 20 × 61 evaluations and a
         // dense check each.
         assert_eq!(
             e.evaluations,
-            (40.0 * 351.0 + 2000.0 + 351.0) * 45.0 + 20001.0 + 8.0 * (20.0 * 61.0 * 45.0 + 20001.0)
+            (80.0 * 175.0 + 2000.0 + 175.0) * 45.0 + 20001.0 + 8.0 * (20.0 * 61.0 * 45.0 + 20001.0)
         );
         // 20001 rows of 1.5 kB (the written trajectory) dominate: about 31 MB.
         assert!(e.memory() < 40e6, "{}", e.memory());

@@ -67,15 +67,28 @@ pub struct Task {
     pub refine: crate::RefineSpec,
 }
 
+/// Particles of the default swarm: twice the chapter's 40. With the evaluations held
+/// (80 × 175 = 14,000 ≤ 40 × 351 = 14,040) the swarm ends in the better basin far more
+/// often: measured on seeds 1–5, the median of `force-varied-step` fell from 45,877 to
+/// 42,917 and `force-varied`'s worst seed from 72,389 to 57,671 (docs/planner.md); half
+/// the iterations alone cost the median almost nothing.
+pub const DEFAULT_PARTICLES: usize = 80;
+/// Iterations of the default swarm (after the initial one): 174, so the swarm spends
+/// 80 × 175 = 14,000 evaluations, no more than the chapter's 40 × 351.
+pub const DEFAULT_ITERATIONS: usize = 174;
+
 fn default_control_points() -> usize {
     8
 }
 
-/// The defaults for the optimiser: the chapter's 40 particles × 350 iterations with the
-/// SPSO-2011 coefficients and velocities clamped to a fifth of each dimension's range,
-/// which found feasible paths more reliably than the chapter's variant (docs/planner.md).
+/// The defaults for the optimiser: SPSO-2011 coefficients and velocities clamped to a
+/// tenth of each dimension's range, which found feasible paths more reliably than the
+/// chapter's variant, and the chapter's budget spent as [`DEFAULT_PARTICLES`] ×
+/// [`DEFAULT_ITERATIONS`] instead of 40 × 350 (docs/planner.md, "Measuring plan quality").
 pub fn default_optimizer() -> pso::Settings {
     pso::Settings {
+        particles: DEFAULT_PARTICLES,
+        max_iterations: DEFAULT_ITERATIONS,
         variant: pso::Variant::Spso2011,
         topology: pso::Topology::GrowingRing { neighbours: 3 },
         velocity_clamp: pso::VelocityClamp::RangeFraction(0.1),
