@@ -29,7 +29,7 @@ impl Default for RefineSpec {
     }
 }
 
-/// The default refinement: 2000 evaluations (a seventh of the default swarm's 14,040)
+/// The default refinement: 2000 evaluations (a seventh of the default swarm's 14,000)
 /// from a step of 2 % of each coordinate's box width; chosen by the measurement in
 /// docs/planner.md (section "Local refinement").
 pub fn default_refine() -> cmaes::Settings {

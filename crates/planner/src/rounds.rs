@@ -28,7 +28,7 @@ pub(crate) const MAX_POINT_MARGIN: f64 = 0.05;
 /// Particles of the re-optimisation swarm.
 pub const REOPT_PARTICLES: usize = 20;
 /// Iterations of the re-optimisation swarm (20 × 61 ≈ 1,200 evaluations per round,
-/// under a tenth of the global stage's 14,040).
+/// under a tenth of the global stage's 14,000).
 pub const REOPT_ITERATIONS: usize = 60;
 
 /// `constraint_rounds` of `summary.json`: what the rounds did.
