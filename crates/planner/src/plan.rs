@@ -99,6 +99,21 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
     if restart_needed(&rounds) {
         rounds = global_restart(&settings, rounds)?;
     }
+    // Optional polish (`search.polish`): the rounds' repair is a short local swarm; a
+    // CMA-ES from its feasible point on the problem with the points priced, kept only if
+    // the dense check still passes.
+    if rounds.report.rounds > 0
+        && rounds.checked.as_ref().is_some_and(|(_, c)| c.feasible)
+        && let Some((x, r)) = crate::refine::polish(&rounds.problem, &rounds.decision)?
+        && x != rounds.decision
+        && !r.rejected_infeasible
+    {
+        let checked = crate::rounds::dense_check(&rounds.problem, &x);
+        if checked.1.feasible {
+            rounds.decision = x;
+            rounds.checked = Some(checked);
+        }
+    }
     let (problem, best) = (&rounds.problem, rounds.decision.clone());
     let evaluation = problem.evaluate(&best);
     let (rows, check, timing) = match crate::timing::final_rows(problem, &best) {
@@ -442,5 +457,24 @@ mod tests {
         assert_eq!(out.decision, before.decision);
         assert_eq!(out.report.points, before.report.points);
         assert_eq!(out.report.feasible_after, before.report.feasible_after);
+    }
+
+    #[test]
+    fn the_polish_is_off_by_default_and_never_worse() {
+        let on = |extra: &str| {
+            problem_on(
+                "chapter-no-spin.json",
+                &format!(r#", "limits": {{"f_max": 1e5, {RATES}}}{extra}"#),
+            )
+        };
+        let d = fast_path();
+        assert!(crate::refine::polish(&on(""), &d).unwrap().is_none());
+        let p = on(r#", "search": {"polish": 120}"#);
+        let (x, r) = crate::refine::polish(&p, &d)
+            .unwrap()
+            .expect("polish is on");
+        assert!(r.evaluations <= 120 && r.evaluations > 1, "{r:?}");
+        assert!(r.cost_after <= r.cost_before, "{r:?}");
+        assert_eq!(p.evaluate(&x).pseudo_cost, r.cost_after);
     }
 }

@@ -128,10 +128,46 @@ pub(crate) fn refine(
     let RefineSpec::On(settings) = &problem.task().refine else {
         return Ok(None);
     };
+    refine_with(problem, start, settings.clone())
+}
+
+/// The polish after the constraint-point rounds (`search.polish` evaluations, the
+/// refinement's other settings, or the default refinement's with `"refine": false`);
+/// `None` when `search.polish` is 0.
+///
+/// # Errors
+/// As [`refine`].
+pub(crate) fn polish(
+    problem: &Problem,
+    start: &[f64],
+) -> Result<Option<(Vec<f64>, RefineReport)>, pso::PsoError> {
+    let evaluations = problem.task().search.polish;
+    if evaluations == 0 {
+        return Ok(None);
+    }
+    let base = match &problem.task().refine {
+        RefineSpec::On(s) => s.clone(),
+        RefineSpec::Off => default_refine(),
+    };
+    refine_with(
+        problem,
+        start,
+        cmaes::Settings {
+            evaluations,
+            ..base
+        },
+    )
+}
+
+fn refine_with(
+    problem: &Problem,
+    start: &[f64],
+    settings: cmaes::Settings,
+) -> Result<Option<(Vec<f64>, RefineReport)>, pso::PsoError> {
     let clock = Instant::now();
     let settings = cmaes::Settings {
         seed: problem.task().seed,
-        ..settings.clone()
+        ..settings
     };
     let fail = |e: String| pso::PsoError::InvalidSetting {
         setting: "refine",

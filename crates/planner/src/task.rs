@@ -323,6 +323,16 @@ pub struct SearchSpec {
     /// Widening of the angle box on each side, rad (varied orientation, `"box":
     /// "margin"` only).
     pub angle_margin: f64,
+    /// Evaluations of a CMA-ES polish after constraint-point rounds that moved the point
+    /// and ended feasible (on the problem with the points priced, the refinement's
+    /// settings otherwise; kept only if it still passes the dense check). 0 (default) =
+    /// off. See docs/planner.md, "Where the gap came from".
+    #[serde(skip_serializing_if = "is_zero")]
+    pub polish: u64,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }
 
 impl Default for SearchSpec {
@@ -331,6 +341,7 @@ impl Default for SearchSpec {
             kind: None,
             position_margin: 0.6,
             angle_margin: 0.5,
+            polish: 0,
         }
     }
 }
