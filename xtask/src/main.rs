@@ -86,6 +86,10 @@ enum Task {
         /// file is created if missing).
         #[arg(long, value_name = "FILE")]
         update_reference: Option<PathBuf>,
+        /// Tabulate the runs of an `--out` CSV instead of planning (e.g. against a
+        /// reference that changed since).
+        #[arg(long, value_name = "FILE")]
+        from_csv: Option<PathBuf>,
     },
 }
 
@@ -110,6 +114,7 @@ fn main() -> ExitCode {
             quick,
             reference,
             update_reference,
+            from_csv,
         } => quality::run(&quality::Options {
             tasks,
             seeds,
@@ -120,6 +125,7 @@ fn main() -> ExitCode {
             quick,
             reference,
             update_reference,
+            from_csv,
         }),
         Task::Figures { out, quick, seeds } => {
             figures::run(&figures::Options { out, quick, seeds })

@@ -41,6 +41,8 @@ pub(crate) struct Options {
     pub(crate) quick: bool,
     pub(crate) reference: Option<PathBuf>,
     pub(crate) update_reference: Option<PathBuf>,
+    /// Tabulate the runs of this `--out` CSV instead of planning.
+    pub(crate) from_csv: Option<PathBuf>,
 }
 
 /// `--quick`: 2 tasks, 2 seeds, a budget of 10 particles × 10 iterations and a
@@ -79,7 +81,12 @@ pub(crate) fn run(o: &Options) -> Result<ExitCode> {
         Some(p) => Some(reference::read(p, true)?),
         None => None,
     };
-    let runs = measure(o)?;
+    // The commit that made the plans (before an hour of planning, not after it).
+    let commit = reference::commit(&workspace_root());
+    let runs = match &o.from_csv {
+        Some(p) => read_csv(p)?,
+        None => measure(o)?,
+    };
     print!("{}", table(&runs, o.factor, given.as_ref()));
     if let Some(out) = &o.out {
         planner::write_atomic(out, csv(&runs)?.as_bytes())
@@ -87,7 +94,7 @@ pub(crate) fn run(o: &Options) -> Result<ExitCode> {
         eprintln!("wrote {}", out.display());
     }
     if let (Some(path), Some(r)) = (&o.update_reference, &mut to_update) {
-        let changed = reference::update(r, &runs, &reference::commit(&workspace_root()));
+        let changed = reference::update(r, &runs, &commit);
         planner::write_atomic(path, reference::to_csv(r)?.as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
         eprintln!(
@@ -395,6 +402,42 @@ pub(crate) fn csv(runs: &[Run]) -> Result<String> {
     Ok(String::from_utf8(w.into_inner()?)?)
 }
 
+/// Read the runs back from a CSV written by [`csv`] (`--from-csv`).
+pub(crate) fn read_csv(path: &Path) -> Result<Vec<Run>> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut runs = Vec::new();
+    for (line, rec) in r.records().enumerate() {
+        let rec = rec.with_context(|| format!("{} row {}", path.display(), line + 1))?;
+        let get = |k: usize| rec.get(k).unwrap_or_default();
+        let bad = |k: usize| {
+            format!(
+                "{} row {} column {}: {:?}",
+                path.display(),
+                line + 1,
+                k + 1,
+                get(k)
+            )
+        };
+        let f = |k: usize| get(k).parse::<f64>().with_context(|| bad(k));
+        let u = |k: usize| get(k).parse::<u64>().with_context(|| bad(k));
+        runs.push(Run {
+            task: get(0).to_string(),
+            control_points: u(1)? as usize,
+            simpson: u(2)? as usize,
+            factor: u(3)? as u32,
+            seed: u(4)?,
+            feasible: get(5).parse::<bool>().with_context(|| bad(5))?,
+            cost: f(6)?,
+            swarm_cost: f(7)?,
+            refine_cost: f(8)?,
+            wall_s: f(9)?,
+            refine_wall_s: f(10)?,
+        });
+    }
+    Ok(runs)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -413,6 +456,7 @@ mod tests {
             quick: true,
             reference: None,
             update_reference: None,
+            from_csv: None,
         };
         let runs = measure(&o).unwrap();
         assert_eq!(runs.len(), 2 * 2 * 2);
@@ -443,6 +487,28 @@ mod tests {
         assert!(t.contains("| force-constant | 8 | 8 | ×1 | "), "{t}");
         let c = csv(&runs).unwrap();
         assert_eq!(c.lines().count(), 1 + runs.len());
+        // `--from-csv` reads the same runs back (costs in full precision, walls to 0.1 ms).
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("runs.csv");
+        std::fs::write(&path, &c).unwrap();
+        let back = read_csv(&path).unwrap();
+        assert_eq!(back.len(), runs.len());
+        for (a, b) in back.iter().zip(&runs) {
+            assert_eq!(
+                (a.cost, a.swarm_cost, a.refine_cost),
+                (b.cost, b.swarm_cost, b.refine_cost)
+            );
+            assert_eq!(
+                (&a.task, a.seed, a.factor, a.feasible),
+                (&b.task, b.seed, b.factor, b.feasible)
+            );
+        }
+        for (a, b) in rows(&back, None).iter().zip(&rows_own) {
+            assert_eq!(
+                (a.median, a.worst, a.gap_pct),
+                (b.median, b.worst, b.gap_pct)
+            );
+        }
     }
 
     #[test]
