@@ -58,6 +58,10 @@ pub(crate) struct Options {
 pub(crate) const DEFAULT_OUT: &str = "out/figures";
 /// Task files, workspace-relative.
 const TASK_DIR: &str = "data/tasks";
+/// The chapter's swarm: 40 particles, at most 350 iterations.
+const CHAPTER_PARTICLES: usize = 40;
+/// See [`CHAPTER_PARTICLES`].
+const CHAPTER_ITERATIONS: usize = 350;
 /// The robot every figure is planned on, workspace-relative: the chapter's model (no leg
 /// spin, Eq. 7; no joint limits or leg radii), not the shipped tasks' exact machine
 /// `data/robots/chapter.json`, so that the figures compare like with like.
@@ -245,6 +249,12 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     if quick {
         task.optimizer.particles = QUICK_PARTICLES;
         task.optimizer.max_iterations = QUICK_ITERATIONS;
+    } else if task.optimizer == planner::default_optimizer() {
+        // The reproduction runs the chapter's budget, 40 particles × 350 iterations; the
+        // planner's default spends about the same evaluations as 80 × 174
+        // (docs/planner.md, "Measuring plan quality").
+        task.optimizer.particles = CHAPTER_PARTICLES;
+        task.optimizer.max_iterations = CHAPTER_ITERATIONS;
     }
     if let Some(seed) = seed {
         task.seed = seed;
