@@ -53,9 +53,9 @@ pub use sanity::{
 };
 pub use task::{
     CostSpec, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
-    DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, EnergyDefinition,
-    LengthMeasure, Limits, MAX_CONSTRAINT_ROUNDS, Orientation, PenaltySpec, PenaltyStyle,
-    Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
+    DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_STALL,
+    EnergyDefinition, LengthMeasure, Limits, MAX_CONSTRAINT_ROUNDS, Orientation, PenaltySpec,
+    PenaltyStyle, Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
 };
 pub use timing::{TimeOptimalOptions, TimingSpec};
 pub use workspace::{ANGLE_GRID, POSITION_GRID};

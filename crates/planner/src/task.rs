@@ -94,9 +94,19 @@ pub fn default_optimizer() -> pso::Settings {
         velocity_clamp: pso::VelocityClamp::RangeFraction(0.1),
         initial_velocity: pso::InitialVelocity::HalfDifference,
         bound_handling: pso::BoundHandling::Reflect,
+        stall: Some(DEFAULT_STALL),
         ..pso::Settings::default()
     }
 }
+
+/// The default swarm's stagnation stop: 20 consecutive iterations whose best improved by
+/// less than 1e-4 of itself. The refinement and the constraint-point rounds follow, so
+/// the swarm's last stagnant iterations bought nothing; measured in docs/planner.md
+/// ("Stagnation stop").
+pub const DEFAULT_STALL: pso::Stall = pso::Stall {
+    iterations: 20,
+    tolerance: 1e-4,
+};
 
 /// Reads `optimizer` as changes to [`default_optimizer`]: the keys given replace the
 /// planner's defaults, the others keep them (rather than falling back to
