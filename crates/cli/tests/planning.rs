@@ -386,6 +386,15 @@ fn partial_optimizer_settings_keep_the_planners_defaults() {
     )
     .unwrap_err();
     assert!(err.to_string().contains("particle"), "{err}");
+    // The default swarm's stagnation stop, and `"stall": null` switching it off.
+    assert_eq!(t.optimizer.stall, Some(planner::DEFAULT_STALL));
+    let t: Task = serde_json::from_str(
+        r#"{"robot": "r.json", "start": [1,0,1,0,0,0], "goal": [0,0,1,0,0,0],
+            "optimizer": {"stall": null}}"#,
+    )
+    .unwrap();
+    assert_eq!(t.optimizer.stall, None);
+    assert_eq!(t.optimizer.particles, planner::DEFAULT_PARTICLES);
 }
 
 /// The chapter's constant-orientation minimum-force task as shipped, at a CI-sized budget
