@@ -13,7 +13,7 @@
 //! times are those of one plan on the whole machine; results are seed-deterministic.
 //!
 //! `--reference FILE` measures the gaps against the stored best of each task instead
-//! (see [`reference`]), `--update-reference FILE` lowers that file's rows with this
+//! (see [`mod@reference`]), `--update-reference FILE` lowers that file's rows with this
 //! invocation's feasible runs.
 
 mod reference;
@@ -402,7 +402,7 @@ pub(crate) fn csv(runs: &[Run]) -> Result<String> {
     Ok(String::from_utf8(w.into_inner()?)?)
 }
 
-/// Read the runs back from a CSV written by [`csv`] (`--from-csv`).
+/// Read the runs back from a CSV written by [`csv()`] (`--from-csv`).
 pub(crate) fn read_csv(path: &Path) -> Result<Vec<Run>> {
     let mut r =
         csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
