@@ -340,6 +340,9 @@ pub struct Retimed {
     /// The further slow-down that put every leg's RMS force within `continuous_force`
     /// (1 when it already was or when the robot has no actuator data; `thermal.rs`).
     pub thermal_slowdown: f64,
+    /// Where the RMS limit bound the time-optimal timing: the uniform slow-down and the
+    /// RMS-limited DP compared (then `thermal_slowdown` is the kept timing's own).
+    pub thermal: Option<ThermalReport>,
 }
 
 /// Re-time the path of `decision` time-optimally, sample it at `options.rate_hz` and
@@ -466,6 +469,57 @@ pub fn retime(
     }
     let (rows, failed) = sample_uniform(problem, &path, &solution, options.rate_hz, slowdown);
     let check = check(problem, &rows, failed);
+    // Where the RMS limit binds on the time-optimal timing itself (no smooth option, no
+    // requested slow-down), the RMS-limited minimum-time DP (rms_dp.rs) on the same grid;
+    // the faster of it and the uniform slow-down that passes the dense check is kept.
+    let mut thermal = None;
+    let (solution, slowdown, thermal_slowdown, rows, check) = if options.smooth.is_none()
+        && options.slowdown == 1.0
+        && rms_dp::breaks_rating(problem.robot(), &solution, &points, options.margin)
+    {
+        // thermal_slowdown stays 1 where no uniform slow-down meets the rating.
+        let t_f_slowdown = (thermal_slowdown > 1.0).then_some(solution.total_time * slowdown);
+        let t_dp = Instant::now();
+        let dp = rms_dp::fastest_within_rms(
+            problem,
+            &tp,
+            &solution,
+            &points,
+            options.margin,
+            rms_dp::RMS_DP_LEVELS,
+        );
+        let dp_time_s = t_dp.elapsed().as_secs_f64();
+        let mut report = ThermalReport {
+            method: "uniform slow-down".into(),
+            t_f_slowdown,
+            t_f_dp: None,
+            dp_feasible: None,
+            multiplier: None,
+            dp_solves: dp.as_ref().map_or(0, |d| d.solves),
+            dp_levels: rms_dp::RMS_DP_LEVELS,
+            dp_time_s,
+        };
+        let mut chosen = (solution, slowdown, thermal_slowdown, rows, check);
+        if let Some(d) = dp {
+            let t = d.solution.total_time * d.slowdown;
+            report.t_f_dp = Some(t);
+            report.multiplier = Some(d.multiplier);
+            if t_f_slowdown.is_none_or(|ts| t < ts) {
+                let (r, f) =
+                    sample_uniform(problem, &path, &d.solution, options.rate_hz, d.slowdown);
+                let c = crate::check::check(problem, &r, f);
+                report.dp_feasible = Some(c.feasible);
+                if c.feasible || !chosen.4.feasible {
+                    report.method = "rms-constrained dynamic programming".into();
+                    chosen = (d.solution, d.slowdown, d.slowdown, r, c);
+                }
+            }
+        }
+        thermal = Some(report);
+        chosen
+    } else {
+        (solution, slowdown, thermal_slowdown, rows, check)
+    };
     let interval_check = check_intervals(problem, &path, &solution, INNER_SAMPLES);
     Ok(Retimed {
         solution,
@@ -478,6 +532,7 @@ pub fn retime(
         smooth,
         slowdown,
         thermal_slowdown,
+        thermal,
     })
 }
 
@@ -625,9 +680,10 @@ pub fn check_intervals(
 }
 
 mod report;
-pub use report::{TimingCandidate, TimingReport};
+pub use report::{ThermalReport, TimingCandidate, TimingReport};
 mod summary;
 pub use summary::{PlanSummary, PlanSummaryError, RetimeSummary};
+mod rms_dp;
 mod smooth;
 #[cfg(test)]
 mod tests;

@@ -32,6 +32,10 @@ pub struct TimingReport {
     /// The smooth option's result.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub smooth: Option<SmoothReport>,
+    /// Where the RMS limit bound the time-optimal timing: the uniform slow-down and the
+    /// RMS-limited DP timing, and which was kept.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thermal: Option<ThermalReport>,
     /// Wall time of the inverse dynamics on the grid and the refinement checks, s.
     pub setup_time_s: f64,
     /// Wall time of the last time-optimal solve, s.
@@ -46,6 +50,30 @@ pub struct TimingReport {
     /// dense check (the kept one has the lowest cost among the feasible).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub candidates: Vec<TimingCandidate>,
+}
+
+/// How a re-timing met the RMS (thermal) limit where it bound the time-optimal timing
+/// (`summary.json` `timing.thermal`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ThermalReport {
+    /// The kept timing: `uniform slow-down` or `rms-constrained dynamic programming`.
+    pub method: String,
+    /// Travel time of the time-optimal timing slowed uniformly to meet the rating, s
+    /// (`None`: no uniform slow-down meets it).
+    pub t_f_slowdown: Option<f64>,
+    /// Travel time of the RMS-limited DP timing (after its own residual slow-down), s
+    /// (`None`: no DP timing met the rating).
+    pub t_f_dp: Option<f64>,
+    /// Whether the DP timing passed the dense check (`None`: not sampled, it was slower).
+    pub dp_feasible: Option<bool>,
+    /// The kept DP timing's multiplier `ν`.
+    pub multiplier: Option<f64>,
+    /// DP solves of the multiplier's bisection.
+    pub dp_solves: usize,
+    /// Levels of `ṡ²` per grid point of the DP.
+    pub dp_levels: usize,
+    /// Wall time of the DP and its bisection, s.
+    pub dp_time_s: f64,
 }
 
 /// One timing of the final path compared under the mixed cost.
@@ -84,6 +112,7 @@ impl Retimed {
             slowdown: self.slowdown,
             thermal_slowdown: self.thermal_slowdown,
             smooth: self.smooth,
+            thermal: self.thermal.clone(),
             setup_time_s: self.setup_time_s,
             solve_time_s: self.solve_time_s,
             interval_check: self.interval_check,

@@ -345,30 +345,18 @@ fn a_timing_above_the_rms_rating_is_slowed_just_enough_to_meet_it() {
         slowdown: 1.0,
         smooth: None,
     };
-    // The exact machine (chapter.json, with actuator data); its joint limits do not
-    // matter here (the fixture path breaks them, so the check is not asserted feasible).
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data");
-    let mut task = Task::from_file(root.join("tasks/time.json")).unwrap();
-    task.robot = root.join("robots/chapter.json");
-    let base = Problem::new(
-        task.clone(),
-        dynamics::Robot::from_file(&task.robot).unwrap(),
-    )
-    .unwrap();
-    let decision = curved(&base);
-    let free = retime(&base, &decision, &options).unwrap();
-    let rms = free.check.actuator.as_ref().unwrap().rms_force_n;
-    let worst = rms.iter().copied().fold(0.0, f64::max);
-    // The same robot rated 3 % below that timing's worst RMS force.
-    let mut spec: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(root.join("robots/chapter.json")).unwrap())
-            .unwrap();
-    let rating = 0.97 * worst;
-    spec["actuator"]["continuous_force"] = serde_json::json!(rating);
-    let robot = dynamics::Robot::from_json_str(&spec.to_string()).unwrap();
-    let rated = Problem::new(task, robot).unwrap();
-    let slowed = retime(&rated, &decision, &options).unwrap();
+    // The exact machine (chapter.json, with actuator data) rated 3 % below the worst RMS
+    // force of the path's time-optimal timing; its joint limits do not matter here (the
+    // fixture path breaks them, so the check is not asserted feasible). A requested
+    // slow-down (any, here a hair) keeps the RMS DP out: the uniform slow-down alone.
+    let (rated, decision, _, rating) = rated_at(0.97, &options);
+    let asked = RetimeOptions {
+        slowdown: 1.0 + 1e-9,
+        ..options
+    };
+    let slowed = retime(&rated, &decision, &asked).unwrap();
     assert!(slowed.thermal_slowdown > 1.0, "{}", slowed.thermal_slowdown);
+    assert!(slowed.thermal.is_none());
     let a = slowed.check.actuator.as_ref().unwrap();
     // Met on the dense rows (the grid's trapezoid and the margin of 0.1 % differ from the
     // rows' trapezoid by far less than the margin), and not by a wide berth: 1 % of the
@@ -387,4 +375,114 @@ fn a_timing_above_the_rms_rating_is_slowed_just_enough_to_meet_it() {
     );
     let t = slowed.rows.last().unwrap().row.t;
     assert!((t - slowed.solution.total_time * slowed.slowdown).abs() < 1e-9);
+}
+
+/// The fixture path on the exact machine (`chapter.json`) with its actuators rated at
+/// `factor` times the worst leg RMS force of the path's time-optimal timing; returns the
+/// rated problem, the decision, the time-optimal `t_f` and the rating.
+fn rated_at(factor: f64, options: &RetimeOptions) -> (Problem, Vec<f64>, f64, f64) {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data");
+    let mut task = Task::from_file(root.join("tasks/time.json")).unwrap();
+    task.robot = root.join("robots/chapter.json");
+    let mut spec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("robots/chapter.json")).unwrap())
+            .unwrap();
+    // Rated far above any force first: the unconstrained time optimum and its RMS.
+    spec["actuator"]["continuous_force"] = serde_json::json!(1e6);
+    let free = Problem::new(
+        task.clone(),
+        dynamics::Robot::from_json_str(&spec.to_string()).unwrap(),
+    )
+    .unwrap();
+    let decision = curved(&free);
+    let r = retime(&free, &decision, options).unwrap();
+    let t_opt = r.solution.total_time;
+    let worst = r
+        .check
+        .actuator
+        .as_ref()
+        .unwrap()
+        .rms_force_n
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    let rating = factor * worst;
+    spec["actuator"]["continuous_force"] = serde_json::json!(rating);
+    let robot = dynamics::Robot::from_json_str(&spec.to_string()).unwrap();
+    (Problem::new(task, robot).unwrap(), decision, t_opt, rating)
+}
+
+fn small_options() -> RetimeOptions {
+    RetimeOptions {
+        grid: 200,
+        rate_hz: 2000.0,
+        margin: DEFAULT_RETIME_MARGIN,
+        slowdown: 1.0,
+        smooth: None,
+    }
+}
+
+#[test]
+fn the_rms_dp_meets_a_binding_rating_and_beats_the_uniform_slow_down() {
+    let options = small_options();
+    let (problem, decision, _, rating) = rated_at(0.97, &options);
+    let r = retime(&problem, &decision, &options).unwrap();
+    let th = r.thermal.as_ref().expect("the rating binds");
+    let t_dp = th.t_f_dp.expect("the DP found a timing");
+    // The DP's family holds timings that are not uniform slow-downs: strictly faster.
+    let t_slow = th.t_f_slowdown.expect("a uniform slow-down meets 0.97");
+    assert!(t_dp < t_slow, "{t_dp} vs {t_slow}");
+    assert_eq!(th.method, "rms-constrained dynamic programming");
+    let t = r.rows.last().unwrap().row.t;
+    assert!((t - t_dp).abs() < 1e-9, "{t} vs {t_dp}");
+    // Met on the dense rows: the grid's trapezoid and the rows' differ by far less than
+    // the 0.1 % margin the DP's rating is tightened by.
+    let a = r.check.actuator.as_ref().unwrap();
+    let worst = a.rms_force_n.iter().copied().fold(0.0, f64::max);
+    assert!(worst <= rating, "{worst} > {rating}");
+    assert!(
+        !r.check
+            .violations
+            .iter()
+            .any(|v| v.starts_with("continuous_force")),
+        "{:?}",
+        r.check.violations
+    );
+    assert_eq!(th.dp_feasible, Some(r.check.feasible));
+}
+
+#[test]
+fn with_a_rating_that_barely_binds_the_rms_dp_is_the_time_optimum_up_to_its_levels() {
+    let options = small_options();
+    let (problem, decision, t_opt, _) = rated_at(0.999, &options);
+    let r = retime(&problem, &decision, &options).unwrap();
+    let th = r.thermal.as_ref().expect("the rating binds, by 0.1 %");
+    let t_dp = th.t_f_dp.unwrap();
+    // The optimum moves by about the binding amount (0.1 % RMS → well under 1 % in t);
+    // the DP's 200 levels of ṡ² lose up to ~1 % against the continuum on this 200-interval
+    // grid (half a level step in ṡ² per point); 3 % leaves room for both.
+    assert!(t_dp < 1.03 * t_opt, "{t_dp} vs {t_opt}");
+    assert!(
+        t_dp >= t_opt * (1.0 - 1e-9),
+        "{t_dp} faster than TOPP {t_opt}"
+    );
+}
+
+#[test]
+fn a_lower_rms_rating_never_gives_a_shorter_re_timing() {
+    let options = small_options();
+    let mut last = 0.0;
+    for factor in [0.99, 0.97, 0.95] {
+        let (problem, decision, _, rating) = rated_at(factor, &options);
+        let r = retime(&problem, &decision, &options).unwrap();
+        let t = r.solution.total_time * r.slowdown;
+        let worst = r.check.actuator.as_ref().unwrap().rms_force_n;
+        let worst = worst.iter().copied().fold(0.0, f64::max);
+        assert!(worst <= rating, "{factor}: {worst} > {rating}");
+        // The bisection stops ν within 2⁻¹⁰ of its range and the levels are discrete, so
+        // the computed optimum may wobble by ~0.1 %; the steps of 3 % in the rating move
+        // the time by several per cent, so 0.2 % cannot hide a reversal.
+        assert!(t >= last * (1.0 - 2e-3), "{factor}: {t} < {last}");
+        last = t;
+    }
 }

@@ -279,6 +279,7 @@ pub(crate) fn mixed_timing(
         smooth: None,
         slowdown: 1.0,
         thermal_slowdown: 1.0,
+        thermal: None,
     };
     let options = retime::RetimeOptions {
         grid: o.mixed_grid,

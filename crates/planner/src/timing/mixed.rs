@@ -18,7 +18,8 @@
 //! uniform clock's on the same grid ([`grid_timing`] prices any member the same way).
 //! Cost: at most `N·K²` steps (only those within the acceleration window are tried),
 //! each 12 power terms; the RMS (thermal) limit, an integral, is not
-//! a step constraint and is left to the dense check.
+//! a step constraint: under this cost it is left to the dense check, and the re-timing
+//! meets it with the same DP under a Lagrangian stage cost ([`dp`], `retime/rms_dp.rs`).
 
 use dynamics::nalgebra::Vector6;
 
@@ -90,6 +91,30 @@ pub(crate) fn optimal(
     w_t: f64,
     w_e: f64,
 ) -> Option<GridTiming> {
+    let (x, best) = dp(tp, xs, |j, xa, xb, u, dt| {
+        let mut c = w_t * dt;
+        if w_e != 0.0 {
+            let p = power(problem, &points[j], xa, u) + power(problem, &points[j + 1], xb, u);
+            c += w_e * 0.5 * p * dt;
+        }
+        c
+    })?;
+    let timing = grid_timing(problem, tp.grid(), points, &x, w_t, w_e);
+    debug_assert!((timing.cost - best).abs() <= 1e-9 * best.abs().max(1.0));
+    Some(timing)
+}
+
+/// The DP over (grid point, level) shared by the mixed cost's timing and the RMS-limited
+/// minimum-time timing (`retime/rms_dp.rs`): the sequence of levels `xs[j][·]` that
+/// minimises the sum of `stage(j, x_a, x_b, s̈, dt)` over the steps from point `j` to
+/// `j + 1` that the constraints of both ends allow (see the module doc). Returns the
+/// chosen `ṡ²` per grid point and the total cost; `None` when no sequence is allowed.
+/// The graph has no cycles, so any finite stage costs are fine.
+pub(crate) fn dp(
+    tp: &topp::Problem,
+    xs: &[Vec<f64>],
+    mut stage: impl FnMut(usize, f64, f64, f64, f64) -> f64,
+) -> Option<(Vec<f64>, f64)> {
     let s = tp.grid();
     let n = s.len() - 1;
     let ranges: Vec<Vec<Option<(f64, f64)>>> = (0..=n)
@@ -125,12 +150,7 @@ pub(crate) fn optimal(
                     continue;
                 }
                 let dt = 2.0 * d / v;
-                let mut c = cost[a] + w_t * dt;
-                if w_e != 0.0 {
-                    let p = power(problem, &points[j], xa[a], u)
-                        + power(problem, &points[j + 1], xb[b], u);
-                    c += w_e * 0.5 * p * dt;
-                }
+                let c = cost[a] + stage(j, xa[a], xb[b], u, dt);
                 if c < next[b] {
                     next[b] = c;
                     parent[j + 1][b] = a;
@@ -152,9 +172,7 @@ pub(crate) fn optimal(
             b = parent[j][b];
         }
     }
-    let timing = grid_timing(problem, s, points, &x, w_t, w_e);
-    debug_assert!((timing.cost - best).abs() <= 1e-9 * best.abs().max(1.0));
-    Some(timing)
+    Some((x, best))
 }
 
 /// The timing with `ṡ² = x_j` at the grid points `s` (constant `s̈` per interval) and

@@ -1,0 +1,165 @@
+//! The RMS-limited minimum-time timing of a fixed path: minimise `T` subject to the
+//! timing problem's step constraints and, per leg `i`, `∫ f_i² dt ≤ F_i² · T` (`F_i` the
+//! leg's `continuous_force` tightened by the re-timing's margin).
+//!
+//! The RMS limit is an integral over the motion, so it is not a constraint of TOPP-RA's
+//! problem. Its Lagrangian over the legs `S` that break it in the time-optimal timing,
+//! with one common multiplier `ν` on the normalised constraints, is
+//! `T + ν Σ_{i∈S} ∫ (f_i²/F_i² − 1) dt`: an integral of a stage cost, which the DP of
+//! `timing/mixed.rs` ([`mixed::dp`]) minimises exactly over its (grid point, `ṡ²`
+//! level) family, with the step's forces at both ends (trapezoid, the interval's `s̈`).
+//! The `dt` coefficient `1 − ν|S|` stays positive for `ν < 1/|S|` (above it the DP would
+//! buy slow, low-force steps for their own sake). `ν` is bisected until the worst leg's
+//! RMS meets its rating; every DP timing on the way is made to meet it exactly by the
+//! uniform slow-down of `thermal.rs` (at most a hair once `ν` is right) and the fastest
+//! is kept. The caller compares it with the time-optimal timing slowed uniformly and
+//! keeps the faster one that passes the dense check.
+
+use super::{PathPoint, thermal};
+use crate::Problem;
+use crate::timing::mixed;
+
+/// Levels of `ṡ²` per grid point of the RMS DP: the DP loses at most about half a level
+/// step in `ṡ²` per point against the continuum, ~0.25 % of `ṡ` at 200 levels (measured
+/// on the shipped `time` path: the DP with a rating that does not bind is 0.6 % above
+/// the TOPP time, `retime/tests.rs`).
+pub(crate) const RMS_DP_LEVELS: usize = 200;
+
+/// Bisection steps on `ν` (each one DP solve): `ν` to `2⁻¹⁰` of its range.
+const BISECTIONS: usize = 10;
+
+/// The result of the RMS DP.
+#[derive(Debug, Clone)]
+pub(crate) struct RmsTiming {
+    /// The timing (on the caller's grid), before `slowdown`.
+    pub(crate) solution: topp::Solution,
+    /// Uniform slow-down that makes it meet every rating on the grid (≥ 1).
+    pub(crate) slowdown: f64,
+    /// The multiplier of the kept timing.
+    pub(crate) multiplier: f64,
+    /// DP solves.
+    pub(crate) solves: usize,
+}
+
+/// Per leg `∫ f_i² dt` of a grid timing, the trapezoid the DP's stage cost uses.
+fn force_squares(points: &[PathPoint], sol: &topp::Solution) -> [f64; 6] {
+    let mut q = [0.0; 6];
+    for j in 0..sol.u.len() {
+        let dt = sol.t[j + 1] - sol.t[j];
+        let u = sol.u[j];
+        let (p, r) = (&points[j], &points[j + 1]);
+        let fa = p.a * u + p.b * sol.x[j] + p.at_rest.forces;
+        let fb = r.a * u + r.b * sol.x[j + 1] + r.at_rest.forces;
+        for i in 0..6 {
+            q[i] += 0.5 * (fa[i] * fa[i] + fb[i] * fb[i]) * dt;
+        }
+    }
+    q
+}
+
+/// Whether some leg's RMS force over the grid timing `sol` is above its
+/// `continuous_force·(1 − margin)` (false without actuator data).
+pub(crate) fn breaks_rating(
+    robot: &dynamics::Robot,
+    sol: &topp::Solution,
+    points: &[PathPoint],
+    margin: f64,
+) -> bool {
+    let Some(acts) = robot.actuators() else {
+        return false;
+    };
+    let rating: [f64; 6] = std::array::from_fn(|i| acts[i].continuous_force * (1.0 - margin));
+    worst_ratio(points, sol, &rating) > 1.0
+}
+
+/// Worst `RMS_i / F_i` of a grid timing.
+fn worst_ratio(points: &[PathPoint], sol: &topp::Solution, rating: &[f64; 6]) -> f64 {
+    let q = force_squares(points, sol);
+    (0..6)
+        .map(|i| (q[i] / sol.total_time).sqrt() / rating[i])
+        .fold(0.0, f64::max)
+}
+
+/// The fastest RMS-limited timing of the path points on `tp`'s grid found by the
+/// Lagrangian DP (see the module doc), from the time-optimal timing `fastest` (whose
+/// controllable sets bound the levels). `None` without actuator data, when the time
+/// optimum already meets every rating, or when the DP finds no timing.
+pub(crate) fn fastest_within_rms(
+    problem: &Problem,
+    tp: &topp::Problem,
+    fastest: &topp::Solution,
+    points: &[PathPoint],
+    margin: f64,
+    levels: usize,
+) -> Option<RmsTiming> {
+    let acts = problem.robot().actuators()?;
+    let rating: [f64; 6] = std::array::from_fn(|i| acts[i].continuous_force * (1.0 - margin));
+    let q = force_squares(points, fastest);
+    let over: Vec<usize> = (0..6)
+        .filter(|&i| q[i] / fastest.total_time > rating[i] * rating[i])
+        .collect();
+    if over.is_empty() {
+        return None;
+    }
+    let xs = mixed::levels(tp, fastest, levels, &[]);
+    let inv: [f64; 6] = std::array::from_fn(|i| 1.0 / (rating[i] * rating[i]));
+    let solve = |nu: f64| -> Option<topp::Solution> {
+        let (x, _) = mixed::dp(tp, &xs, |j, xa, xb, u, dt| {
+            let (p, r) = (&points[j], &points[j + 1]);
+            let mut pen = 0.0;
+            for &i in &over {
+                let fa = p.a[i] * u + p.b[i] * xa + p.at_rest.forces[i];
+                let fb = r.a[i] * u + r.b[i] * xb + r.at_rest.forces[i];
+                pen += (0.5 * (fa * fa + fb * fb) * inv[i] - 1.0) * dt;
+            }
+            dt + nu * pen
+        })?;
+        Some(mixed::grid_timing(problem, tp.grid(), points, &x, 1.0, 0.0).solution)
+    };
+    // ν in [0, ν_top]: the dt coefficient 1 − ν|S| stays at least 1 % of its value at 0.
+    let nu_top = 0.99 / over.len() as f64;
+    let mut best: Option<RmsTiming> = None;
+    let mut solves = 0;
+    // Every DP timing, slowed uniformly to meet the ratings where that helps; kept only
+    // if it then meets them.
+    let keep = |sol: topp::Solution, nu: f64, best: &mut Option<RmsTiming>| {
+        let k = thermal::thermal_slowdown(problem.robot(), &sol, points, 1.0, margin)?;
+        // thermal_slowdown returns 1 both when the timing meets the ratings and when no
+        // slow-down can: tell them apart.
+        if k == 1.0 && worst_ratio(points, &sol, &rating) > 1.0 {
+            return None;
+        }
+        let t = sol.total_time * k;
+        if best
+            .as_ref()
+            .is_none_or(|b| t < b.solution.total_time * b.slowdown)
+        {
+            *best = Some(RmsTiming {
+                solution: sol,
+                slowdown: k,
+                multiplier: nu,
+                solves: 0,
+            });
+        }
+        Some(())
+    };
+    let (mut lo, mut hi) = (0.0, nu_top);
+    let top = solve(nu_top)?;
+    solves += 1;
+    let top_ok = worst_ratio(points, &top, &rating) <= 1.0;
+    keep(top, nu_top, &mut best);
+    if top_ok {
+        for _ in 0..BISECTIONS {
+            let nu = 0.5 * (lo + hi);
+            let Some(sol) = solve(nu) else { break };
+            solves += 1;
+            if worst_ratio(points, &sol, &rating) <= 1.0 {
+                hi = nu;
+            } else {
+                lo = nu;
+            }
+            keep(sol, nu, &mut best);
+        }
+    }
+    best.map(|b| RmsTiming { solves, ..b })
+}
