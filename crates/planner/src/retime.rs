@@ -495,6 +495,7 @@ pub fn retime(
             t_f_dp: None,
             dp_feasible: None,
             multiplier: None,
+            dual_bound: None,
             dp_solves: dp.as_ref().map_or(0, |d| d.solves),
             dp_levels: rms_dp::RMS_DP_LEVELS,
             dp_time_s,
@@ -504,6 +505,7 @@ pub fn retime(
             let t = d.solution.total_time * d.slowdown;
             report.t_f_dp = Some(t);
             report.multiplier = Some(d.multiplier);
+            report.dual_bound = Some(d.dual_bound);
             if t_f_slowdown.is_none_or(|ts| t < ts) {
                 let (r, f) =
                     sample_uniform(problem, &path, &d.solution, options.rate_hz, d.slowdown);

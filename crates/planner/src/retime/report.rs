@@ -68,6 +68,9 @@ pub struct ThermalReport {
     pub dp_feasible: Option<bool>,
     /// The kept DP timing's multiplier `ν`.
     pub multiplier: Option<f64>,
+    /// The Lagrangian dual bound of the DP, s: no timing of its family (up to its levels
+    /// of `ṡ²`) that meets the RMS rating is faster (weak duality).
+    pub dual_bound: Option<f64>,
     /// DP solves of the multiplier's bisection.
     pub dp_solves: usize,
     /// Levels of `ṡ²` per grid point of the DP.

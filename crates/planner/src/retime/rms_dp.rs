@@ -39,6 +39,10 @@ pub(crate) struct RmsTiming {
     pub(crate) multiplier: f64,
     /// DP solves.
     pub(crate) solves: usize,
+    /// The largest DP cost over the multipliers tried, `max_ν min_timing L(ν)`: by weak
+    /// duality a lower bound on the fastest timing of the DP's family that meets the
+    /// summed normalised RMS constraint, so (up to the levels) on the RMS-limited optimum.
+    pub(crate) dual_bound: f64,
 }
 
 /// Per leg `∫ f_i² dt` of a grid timing, the trapezoid the DP's stage cost uses.
@@ -103,8 +107,9 @@ pub(crate) fn fastest_within_rms(
     }
     let xs = mixed::levels(tp, fastest, levels, &[]);
     let inv: [f64; 6] = std::array::from_fn(|i| 1.0 / (rating[i] * rating[i]));
+    let dual = std::cell::Cell::new(0.0f64);
     let solve = |nu: f64| -> Option<topp::Solution> {
-        let (x, _) = mixed::dp(tp, &xs, |j, xa, xb, u, dt| {
+        let (x, cost) = mixed::dp(tp, &xs, |j, xa, xb, u, dt| {
             let (p, r) = (&points[j], &points[j + 1]);
             let mut pen = 0.0;
             for &i in &over {
@@ -114,6 +119,7 @@ pub(crate) fn fastest_within_rms(
             }
             dt + nu * pen
         })?;
+        dual.set(dual.get().max(cost));
         Some(mixed::grid_timing(problem, tp.grid(), points, &x, 1.0, 0.0).solution)
     };
     // ν in [0, ν_top]: the dt coefficient 1 − ν|S| stays at least 1 % of its value at 0.
@@ -139,6 +145,7 @@ pub(crate) fn fastest_within_rms(
                 slowdown: k,
                 multiplier: nu,
                 solves: 0,
+                dual_bound: 0.0,
             });
         }
         Some(())
@@ -161,5 +168,9 @@ pub(crate) fn fastest_within_rms(
             keep(sol, nu, &mut best);
         }
     }
-    best.map(|b| RmsTiming { solves, ..b })
+    best.map(|b| RmsTiming {
+        solves,
+        dual_bound: dual.get(),
+        ..b
+    })
 }
