@@ -486,7 +486,7 @@ pub fn retime(
             &solution,
             &points,
             options.margin,
-            rms_dp::RMS_DP_LEVELS,
+            rms_dp::rms_dp_levels(points.len() - 1),
         );
         let dp_time_s = t_dp.elapsed().as_secs_f64();
         let mut report = ThermalReport {
@@ -497,7 +497,7 @@ pub fn retime(
             multiplier: None,
             dual_bound: None,
             dp_solves: dp.as_ref().map_or(0, |d| d.solves),
-            dp_levels: rms_dp::RMS_DP_LEVELS,
+            dp_levels: rms_dp::rms_dp_levels(points.len() - 1),
             dp_time_s,
         };
         let mut chosen = (solution, slowdown, thermal_slowdown, rows, check);

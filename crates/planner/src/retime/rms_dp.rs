@@ -19,11 +19,20 @@ use super::{PathPoint, thermal};
 use crate::Problem;
 use crate::timing::mixed;
 
-/// Levels of `ṡ²` per grid point of the RMS DP: the DP loses at most about half a level
-/// step in `ṡ²` per point against the continuum, ~0.25 % of `ṡ` at 200 levels (measured
-/// on the shipped `time` path: the DP with a rating that does not bind is 0.6 % above
-/// the TOPP time, `retime/tests.rs`).
-pub(crate) const RMS_DP_LEVELS: usize = 200;
+/// Levels of `ṡ²` per grid point of the RMS DP, per grid interval (at least 200): a step
+/// between neighbouring levels `δx = top/K` at neighbouring points is an `s̈` of
+/// `δx/(2Δs) ∝ N/K`, so on a fine grid few levels quantise `s̈` coarsely and the DP loses
+/// far more than half a level step. Keeping `K ∝ N` keeps that quantisation fixed.
+/// Measured on the shipped `time` plan's path (seed 1, 1000 intervals, `stewart retime`):
+/// 200 levels 4.183 s, 400 3.718 s, 800 3.546 s, 1600 3.489 s (each step about a third
+/// of the one before, so the limit is near 3.46 s); 1.6 per interval is the last of those,
+/// at 21 s of DP in a debug-profile binary on the loaded machine.
+pub(crate) const RMS_DP_LEVELS_PER_INTERVAL: f64 = 1.6;
+
+/// The levels of the RMS DP on a grid of `intervals`.
+pub(crate) fn rms_dp_levels(intervals: usize) -> usize {
+    ((RMS_DP_LEVELS_PER_INTERVAL * intervals as f64).ceil() as usize).max(200)
+}
 
 /// Bisection steps on `ν` (each one DP solve): `ν` to `2⁻¹⁰` of its range.
 const BISECTIONS: usize = 10;

@@ -459,8 +459,9 @@ fn with_a_rating_that_barely_binds_the_rms_dp_is_the_time_optimum_up_to_its_leve
     let th = r.thermal.as_ref().expect("the rating binds, by 0.1 %");
     let t_dp = th.t_f_dp.unwrap();
     // The optimum moves by about the binding amount (0.1 % RMS → well under 1 % in t);
-    // the DP's 200 levels of ṡ² lose up to ~1 % against the continuum on this 200-interval
-    // grid (half a level step in ṡ² per point); 3 % leaves room for both.
+    // the DP's 320 levels of ṡ² on this 200-interval grid quantise s̈ (rms_dp.rs), which
+    // costs it a few per cent at 1000 intervals and 1.6 levels per interval on this path's
+    // binding case (the last doubling there moved it 1.6 %); 3 % leaves room for both.
     assert!(t_dp < 1.03 * t_opt, "{t_dp} vs {t_opt}");
     assert!(
         t_dp >= t_opt * (1.0 - 1e-9),
