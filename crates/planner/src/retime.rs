@@ -20,7 +20,7 @@ use spline::RestToRestSpline;
 
 use crate::Problem;
 use crate::check::{DenseCheck, check};
-use crate::trajectory::{EvaluatedRow, TrajectoryRow};
+use crate::trajectory::EvaluatedRow;
 
 /// Relative margin by which the re-timing tightens `l̇_max`, `l̈_max` and `f_max`, so that
 /// the sampled trajectory stays within the true limits between grid points: the
@@ -543,146 +543,13 @@ const INNER_SAMPLES: usize = 3;
 /// Rounds of halving the intervals that exceed the limits inside.
 const MAX_REFINEMENTS: usize = 8;
 
-/// The state of the timed path at `(s, ṡ, s̈)`.
-fn state(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    st: topp::PathState,
-    buf: &mut [Vec<f64>; 3],
-) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
-    let (x, dx, ddx) = geometry(problem, path, st.s, buf);
-    (x, dx * st.sd, dx * st.sdd + ddx * (st.sd * st.sd))
-}
-
-/// Rows at times `k / rate` for `k = 0, 1, …` up to the total time, and a last row at the
-/// total time itself (the goal at rest), of the timing slowed by `slowdown` (`κ`: time
-/// `κ·t`, `ṡ/κ`, `s̈/κ²`). Returns the rows and the number of failed ones.
-pub fn sample_uniform(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    solution: &topp::Solution,
-    rate_hz: f64,
-    slowdown: f64,
-) -> (Vec<EvaluatedRow>, usize) {
-    let tf = solution.total_time * slowdown;
-    let n_full = (tf * rate_hz).floor() as usize;
-    let mut times: Vec<f64> = (0..=n_full).map(|k| k as f64 / rate_hz).collect();
-    // A last sample closer than 1e-9 s to the end is the end itself (rounding).
-    if tf - times[n_full] > 1e-9 {
-        times.push(tf);
-    } else {
-        times[n_full] = tf;
-    }
-    let d = problem.dim();
-    let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
-    let mut rows = Vec::with_capacity(times.len());
-    let mut failed = 0;
-    for t in times {
-        let st = solution.state_at(t / slowdown);
-        let st = topp::PathState {
-            sd: st.sd / slowdown,
-            sdd: st.sdd / (slowdown * slowdown),
-            ..st
-        };
-        let (x, xd, xdd) = state(problem, path, st, &mut buf);
-        match problem.robot().inverse_dynamics(&x, &xd, &xdd) {
-            Ok(id) => rows.push(EvaluatedRow {
-                row: TrajectoryRow { t, x, xd, xdd },
-                id,
-            }),
-            Err(_) => failed += 1,
-        }
-    }
-    (rows, failed)
-}
-
-/// Evaluate the timed path at `k` inner points and both ends of interval `i` (with the
-/// interval's `s̈` and the exact `ṡ² = x_i + 2 u_i (s − s_i)`); calls `f` with `s` and the
-/// inverse dynamics of each.
-fn sub_sample(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    solution: &topp::Solution,
-    i: usize,
-    k: usize,
-    buf: &mut [Vec<f64>; 3],
-    mut f: impl FnMut(f64, &InverseDynamics),
-) {
-    let (s0, s1) = (solution.s[i], solution.s[i + 1]);
-    let u = solution.u[i];
-    for j in 0..=k + 1 {
-        let s = s0 + (s1 - s0) * j as f64 / (k + 1) as f64;
-        let x = (solution.x[i] + 2.0 * u * (s - s0)).max(0.0);
-        let st = topp::PathState {
-            s,
-            sd: x.sqrt(),
-            sdd: u,
-        };
-        let (p, v, a) = state(problem, path, st, buf);
-        if let Ok(id) = problem.robot().inverse_dynamics(&p, &v, &a) {
-            f(s, &id); // a failure is counted by the dense check
-        }
-    }
-}
-
-/// Worst ratio to its limit of any of `l̇`, `l̈`, `f` inside each interval.
-fn interval_ratios(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    solution: &topp::Solution,
-    k: usize,
-) -> Vec<f64> {
-    let lim = problem.task().limits;
-    let d = problem.dim();
-    let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
-    (0..solution.u.len())
-        .map(|i| {
-            let mut w: f64 = 0.0;
-            sub_sample(problem, path, solution, i, k, &mut buf, |_, id| {
-                w = w
-                    .max(id.rates.amax() / lim.ldot_max)
-                    .max(id.accelerations.amax() / lim.lddot_max)
-                    .max(id.forces.amax() / lim.f_max);
-            });
-            w
-        })
-        .collect()
-}
-
-/// Sub-sample every interval at `k` inner points and its ends and report the worst ratios
-/// to the true limits.
-pub fn check_intervals(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    solution: &topp::Solution,
-    k: usize,
-) -> IntervalCheck {
-    let lim = problem.task().limits;
-    let d = problem.dim();
-    let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
-    let mut out = IntervalCheck {
-        samples_per_interval: k,
-        ldot_ratio: 0.0,
-        lddot_ratio: 0.0,
-        f_ratio: 0.0,
-        lddot_worst_s: 0.0,
-    };
-    for i in 0..solution.u.len() {
-        sub_sample(problem, path, solution, i, k, &mut buf, |s, id| {
-            out.ldot_ratio = out.ldot_ratio.max(id.rates.amax() / lim.ldot_max);
-            out.f_ratio = out.f_ratio.max(id.forces.amax() / lim.f_max);
-            let r = id.accelerations.amax() / lim.lddot_max;
-            if r > out.lddot_ratio {
-                out.lddot_ratio = r;
-                out.lddot_worst_s = s;
-            }
-        });
-    }
-    out
-}
-
 mod report;
+mod sampling;
 pub use report::{ThermalReport, TimingCandidate, TimingReport};
+use sampling::interval_ratios;
+#[cfg(test)]
+use sampling::state;
+pub use sampling::{check_intervals, sample_uniform};
 mod summary;
 pub use summary::{PlanSummary, PlanSummaryError, RetimeSummary};
 mod rms_dp;
