@@ -20,7 +20,7 @@ use spline::RestToRestSpline;
 
 use crate::Problem;
 use crate::check::{DenseCheck, check};
-use crate::trajectory::{EvaluatedRow, TrajectoryRow};
+use crate::trajectory::EvaluatedRow;
 
 /// Relative margin by which the re-timing tightens `l̇_max`, `l̈_max` and `f_max`, so that
 /// the sampled trajectory stays within the true limits between grid points: the
@@ -340,6 +340,9 @@ pub struct Retimed {
     /// The further slow-down that put every leg's RMS force within `continuous_force`
     /// (1 when it already was or when the robot has no actuator data; `thermal.rs`).
     pub thermal_slowdown: f64,
+    /// Where the RMS limit bound the time-optimal timing: the uniform slow-down and the
+    /// RMS-limited DP compared (then `thermal_slowdown` is the kept timing's own).
+    pub thermal: Option<ThermalReport>,
 }
 
 /// Re-time the path of `decision` time-optimally, sample it at `options.rate_hz` and
@@ -466,6 +469,59 @@ pub fn retime(
     }
     let (rows, failed) = sample_uniform(problem, &path, &solution, options.rate_hz, slowdown);
     let check = check(problem, &rows, failed);
+    // Where the RMS limit binds on the time-optimal timing itself (no smooth option, no
+    // requested slow-down), the RMS-limited minimum-time DP (rms_dp.rs) on the same grid;
+    // the faster of it and the uniform slow-down that passes the dense check is kept.
+    let mut thermal = None;
+    let (solution, slowdown, thermal_slowdown, rows, check) = if options.smooth.is_none()
+        && options.slowdown == 1.0
+        && rms_dp::breaks_rating(problem.robot(), &solution, &points, options.margin)
+    {
+        // thermal_slowdown stays 1 where no uniform slow-down meets the rating.
+        let t_f_slowdown = (thermal_slowdown > 1.0).then_some(solution.total_time * slowdown);
+        let t_dp = Instant::now();
+        let dp = rms_dp::fastest_within_rms(
+            problem,
+            &tp,
+            &solution,
+            &points,
+            options.margin,
+            rms_dp::rms_dp_levels(points.len() - 1),
+        );
+        let dp_time_s = t_dp.elapsed().as_secs_f64();
+        let mut report = ThermalReport {
+            method: "uniform slow-down".into(),
+            t_f_slowdown,
+            t_f_dp: None,
+            dp_feasible: None,
+            multiplier: None,
+            dual_bound: None,
+            dp_solves: dp.as_ref().map_or(0, |d| d.solves),
+            dp_levels: rms_dp::rms_dp_levels(points.len() - 1),
+            dp_time_s,
+        };
+        let mut chosen = (solution, slowdown, thermal_slowdown, rows, check);
+        if let Some(d) = dp {
+            let t = d.solution.total_time * d.slowdown;
+            report.t_f_dp = Some(t);
+            report.multiplier = Some(d.multiplier);
+            report.dual_bound = Some(d.dual_bound);
+            if t_f_slowdown.is_none_or(|ts| t < ts) {
+                let (r, f) =
+                    sample_uniform(problem, &path, &d.solution, options.rate_hz, d.slowdown);
+                let c = crate::check::check(problem, &r, f);
+                report.dp_feasible = Some(c.feasible);
+                if c.feasible || !chosen.4.feasible {
+                    report.method = "rms-constrained dynamic programming".into();
+                    chosen = (d.solution, d.slowdown, d.slowdown, r, c);
+                }
+            }
+        }
+        thermal = Some(report);
+        chosen
+    } else {
+        (solution, slowdown, thermal_slowdown, rows, check)
+    };
     let interval_check = check_intervals(problem, &path, &solution, INNER_SAMPLES);
     Ok(Retimed {
         solution,
@@ -478,6 +534,7 @@ pub fn retime(
         smooth,
         slowdown,
         thermal_slowdown,
+        thermal,
     })
 }
 
@@ -486,148 +543,16 @@ const INNER_SAMPLES: usize = 3;
 /// Rounds of halving the intervals that exceed the limits inside.
 const MAX_REFINEMENTS: usize = 8;
 
-/// The state of the timed path at `(s, ṡ, s̈)`.
-fn state(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    st: topp::PathState,
-    buf: &mut [Vec<f64>; 3],
-) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
-    let (x, dx, ddx) = geometry(problem, path, st.s, buf);
-    (x, dx * st.sd, dx * st.sdd + ddx * (st.sd * st.sd))
-}
-
-/// Rows at times `k / rate` for `k = 0, 1, …` up to the total time, and a last row at the
-/// total time itself (the goal at rest), of the timing slowed by `slowdown` (`κ`: time
-/// `κ·t`, `ṡ/κ`, `s̈/κ²`). Returns the rows and the number of failed ones.
-pub fn sample_uniform(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    solution: &topp::Solution,
-    rate_hz: f64,
-    slowdown: f64,
-) -> (Vec<EvaluatedRow>, usize) {
-    let tf = solution.total_time * slowdown;
-    let n_full = (tf * rate_hz).floor() as usize;
-    let mut times: Vec<f64> = (0..=n_full).map(|k| k as f64 / rate_hz).collect();
-    // A last sample closer than 1e-9 s to the end is the end itself (rounding).
-    if tf - times[n_full] > 1e-9 {
-        times.push(tf);
-    } else {
-        times[n_full] = tf;
-    }
-    let d = problem.dim();
-    let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
-    let mut rows = Vec::with_capacity(times.len());
-    let mut failed = 0;
-    for t in times {
-        let st = solution.state_at(t / slowdown);
-        let st = topp::PathState {
-            sd: st.sd / slowdown,
-            sdd: st.sdd / (slowdown * slowdown),
-            ..st
-        };
-        let (x, xd, xdd) = state(problem, path, st, &mut buf);
-        match problem.robot().inverse_dynamics(&x, &xd, &xdd) {
-            Ok(id) => rows.push(EvaluatedRow {
-                row: TrajectoryRow { t, x, xd, xdd },
-                id,
-            }),
-            Err(_) => failed += 1,
-        }
-    }
-    (rows, failed)
-}
-
-/// Evaluate the timed path at `k` inner points and both ends of interval `i` (with the
-/// interval's `s̈` and the exact `ṡ² = x_i + 2 u_i (s − s_i)`); calls `f` with `s` and the
-/// inverse dynamics of each.
-fn sub_sample(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    solution: &topp::Solution,
-    i: usize,
-    k: usize,
-    buf: &mut [Vec<f64>; 3],
-    mut f: impl FnMut(f64, &InverseDynamics),
-) {
-    let (s0, s1) = (solution.s[i], solution.s[i + 1]);
-    let u = solution.u[i];
-    for j in 0..=k + 1 {
-        let s = s0 + (s1 - s0) * j as f64 / (k + 1) as f64;
-        let x = (solution.x[i] + 2.0 * u * (s - s0)).max(0.0);
-        let st = topp::PathState {
-            s,
-            sd: x.sqrt(),
-            sdd: u,
-        };
-        let (p, v, a) = state(problem, path, st, buf);
-        if let Ok(id) = problem.robot().inverse_dynamics(&p, &v, &a) {
-            f(s, &id); // a failure is counted by the dense check
-        }
-    }
-}
-
-/// Worst ratio to its limit of any of `l̇`, `l̈`, `f` inside each interval.
-fn interval_ratios(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    solution: &topp::Solution,
-    k: usize,
-) -> Vec<f64> {
-    let lim = problem.task().limits;
-    let d = problem.dim();
-    let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
-    (0..solution.u.len())
-        .map(|i| {
-            let mut w: f64 = 0.0;
-            sub_sample(problem, path, solution, i, k, &mut buf, |_, id| {
-                w = w
-                    .max(id.rates.amax() / lim.ldot_max)
-                    .max(id.accelerations.amax() / lim.lddot_max)
-                    .max(id.forces.amax() / lim.f_max);
-            });
-            w
-        })
-        .collect()
-}
-
-/// Sub-sample every interval at `k` inner points and its ends and report the worst ratios
-/// to the true limits.
-pub fn check_intervals(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    solution: &topp::Solution,
-    k: usize,
-) -> IntervalCheck {
-    let lim = problem.task().limits;
-    let d = problem.dim();
-    let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
-    let mut out = IntervalCheck {
-        samples_per_interval: k,
-        ldot_ratio: 0.0,
-        lddot_ratio: 0.0,
-        f_ratio: 0.0,
-        lddot_worst_s: 0.0,
-    };
-    for i in 0..solution.u.len() {
-        sub_sample(problem, path, solution, i, k, &mut buf, |s, id| {
-            out.ldot_ratio = out.ldot_ratio.max(id.rates.amax() / lim.ldot_max);
-            out.f_ratio = out.f_ratio.max(id.forces.amax() / lim.f_max);
-            let r = id.accelerations.amax() / lim.lddot_max;
-            if r > out.lddot_ratio {
-                out.lddot_ratio = r;
-                out.lddot_worst_s = s;
-            }
-        });
-    }
-    out
-}
-
 mod report;
-pub use report::{TimingCandidate, TimingReport};
+mod sampling;
+pub use report::{ThermalReport, TimingCandidate, TimingReport};
+use sampling::interval_ratios;
+#[cfg(test)]
+use sampling::state;
+pub use sampling::{check_intervals, sample_uniform};
 mod summary;
 pub use summary::{PlanSummary, PlanSummaryError, RetimeSummary};
+mod rms_dp;
 mod smooth;
 #[cfg(test)]
 mod tests;
