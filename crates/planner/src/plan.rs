@@ -53,6 +53,42 @@ pub struct OptimizerReport {
     pub stop_reason: pso::StopReason,
     /// Wall time of the optimisation and check, s (the only non-deterministic field).
     pub wall_time_s: f64,
+    /// Every swarm of the main global stage in order, the first (whose figures the
+    /// fields above and the history give) included, when `search.restarts` > 0 (absent
+    /// otherwise). The refined point is the best of them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub restarts: Vec<StartReport>,
+}
+
+/// One swarm of a multi-start global stage (`optimizer.restarts` of the summary).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StartReport {
+    /// The swarm's seed.
+    pub seed: u64,
+    /// Its best pseudo-cost (before the refinement).
+    pub best: f64,
+    /// Its objective evaluations.
+    pub evaluations: u64,
+    /// Its iterations after the initial swarm.
+    pub iterations: usize,
+    /// Which rule stopped it.
+    pub stop_reason: pso::StopReason,
+}
+
+/// The seed of extra swarm `k` (1, 2, …) of a multi-start global stage: the task seed
+/// plus `k` times the 64-bit golden-ratio constant, a stream unrelated to the global
+/// restart's `seed + 1`.
+fn restart_seed(seed: u64, k: u64) -> u64 {
+    seed.wrapping_add(k.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+/// The fewest iterations an extra swarm may be given: below twice the stall window the
+/// swarm could barely leave its initial spread before the stall rule may end it, so the
+/// saved evaluations are not worth a start.
+fn min_restart_iterations(settings: &pso::Settings) -> usize {
+    2 * settings
+        .stall
+        .map_or(crate::DEFAULT_STALL.iterations, |s| s.iterations)
 }
 
 /// Progress of a plan, for a progress bar.
@@ -108,6 +144,7 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
         swarm: result,
         refined,
         refine,
+        starts,
     } = global_stage(problem, &settings, guess, observer)?;
     // Continuous-feasibility stage (rounds.rs): constraint-point rounds from the refined
     // point. `best` is the final decision vector.
@@ -175,6 +212,7 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
             iterations: result.iterations,
             stop_reason: result.stop_reason,
             wall_time_s: start.elapsed().as_secs_f64(),
+            restarts: starts,
         },
         history: result
             .history
@@ -196,11 +234,18 @@ struct GlobalOutcome {
     refined: Vec<f64>,
     /// The refinement's report (`None` with `"refine": false`).
     refine: Option<crate::RefineReport>,
+    /// Every swarm run, the first included, under `search.restarts` > 0 (empty
+    /// otherwise).
+    starts: Vec<StartReport>,
 }
 
 /// The global stage, shared by the main run and the global restart: the swarm with
-/// `settings` from `guess` (particle 0), then the local refinement (refine.rs, a
-/// small-step CMA-ES) from the swarm's best, which is never worse than it.
+/// `settings` from `guess` (particle 0); under `search.restarts` > 0, while the last
+/// swarm stopped on the stall rule and left at least [`min_restart_iterations`]
+/// iterations of the budget `particles × (1 + max_iterations)`, another swarm from the
+/// same guess with seed [`restart_seed`] and what is left; then the local refinement
+/// (refine.rs, a small-step CMA-ES) from the best swarm's best, which is never worse
+/// than it.
 fn global_stage<B: pso::Observer>(
     problem: &Problem,
     settings: &pso::Settings,
@@ -208,17 +253,67 @@ fn global_stage<B: pso::Observer>(
     observer: B,
 ) -> Result<GlobalOutcome, pso::PsoError> {
     let swarm = pso::Solver::new(settings, problem.bounds())
-        .initial_guess(guess)
+        .initial_guess(guess.clone())
         .observer(observer)
         .run(problem)?;
-    let (refined, refine) = match crate::refine::refine(problem, &swarm.best_position)? {
+    let restarts = problem.task().search.restarts;
+    let report = |seed: u64, r: &pso::PsoResult| StartReport {
+        seed,
+        best: r.best_cost,
+        evaluations: r.evaluations,
+        iterations: r.iterations,
+        stop_reason: r.stop_reason,
+    };
+    let mut starts = Vec::new();
+    let mut best_extra: Option<pso::PsoResult> = None;
+    if restarts > 0 {
+        starts.push(report(settings.seed, &swarm));
+        // Iterations used so far, each swarm's initial evaluation counted as one.
+        let mut used = 1 + swarm.iterations;
+        let mut evaluations = swarm.evaluations;
+        let mut last_stop = swarm.stop_reason;
+        for k in 1..=restarts as u64 {
+            // The new swarm's initial evaluation takes one of the iterations left.
+            let left = (settings.max_iterations + 1).saturating_sub(used + 1);
+            let evals_left = settings
+                .max_evaluations
+                .map(|m| m.saturating_sub(evaluations));
+            if last_stop != pso::StopReason::Stall
+                || left < min_restart_iterations(settings)
+                || evals_left.is_some_and(|e| e < settings.particles as u64)
+            {
+                break;
+            }
+            let mut again = settings.clone();
+            again.seed = restart_seed(settings.seed, k);
+            again.max_iterations = left;
+            again.max_evaluations = evals_left;
+            again.record_history = false;
+            let extra = pso::Solver::new(&again, problem.bounds())
+                .initial_guess(guess.clone())
+                .run(problem)?;
+            starts.push(report(again.seed, &extra));
+            used += 1 + extra.iterations;
+            evaluations += extra.evaluations;
+            last_stop = extra.stop_reason;
+            // Strictly better only: ties keep the earlier swarm.
+            if extra.best_cost < best_extra.as_ref().map_or(swarm.best_cost, |b| b.best_cost) {
+                best_extra = Some(extra);
+            }
+        }
+    }
+    let best = best_extra
+        .as_ref()
+        .map_or(&swarm.best_position, |b| &b.best_position);
+    let (refined, refine) = match crate::refine::refine(problem, best)? {
         Some((x, report)) => (x, Some(report)),
-        None => (swarm.best_position.clone(), None),
+        None => (best.clone(), None),
     };
     Ok(GlobalOutcome {
         swarm,
         refined,
         refine,
+        starts,
     })
 }
 
@@ -505,5 +600,92 @@ mod tests {
         assert!(r.evaluations <= 120 && r.evaluations > 1, "{r:?}");
         assert!(r.cost_after <= r.cost_before, "{r:?}");
         assert_eq!(p.evaluate(&x).pseudo_cost, r.cost_after);
+    }
+
+    fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(f)
+    }
+
+    #[test]
+    fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_not_matter() {
+        // A small swarm (10 × 60) with a loose stall rule (3 iterations below 50 %
+        // relative improvement) so that it stops early and leaves iterations for a
+        // restart; a 200-evaluation refinement keeps the test fast.
+        let task = |restarts: usize| {
+            problem_on(
+                "chapter-no-spin.json",
+                &format!(
+                    r#", "optimizer": {{"particles": 10, "max_iterations": 60,
+                          "stall": {{"iterations": 3, "tolerance": 0.5}}}},
+                       "refine": {{"evaluations": 200}}, "search": {{"restarts": {restarts}}}"#
+                ),
+            )
+        };
+        let stage = |p: &Problem, threads: usize| {
+            let mut settings = p.task().optimizer.clone();
+            settings.seed = p.task().seed;
+            in_pool(threads, || {
+                global_stage(p, &settings, p.straight_line_guess(), pso::NoObserver).unwrap()
+            })
+        };
+        let off = task(0);
+        let single = stage(&off, 1);
+        assert!(single.starts.is_empty(), "off: no per-start report");
+        // Off is exactly the stage before restarts existed: one swarm, its best refined.
+        let mut settings = off.task().optimizer.clone();
+        settings.seed = off.task().seed;
+        let swarm = pso::Solver::new(&settings, off.bounds())
+            .initial_guess(off.straight_line_guess())
+            .run(&off)
+            .unwrap();
+        let (want, _) = crate::refine::refine(&off, &swarm.best_position)
+            .unwrap()
+            .expect("refine is on");
+        assert_eq!(single.refined, want, "bit for bit");
+        assert_eq!(
+            single.swarm.stop_reason,
+            pso::StopReason::Stall,
+            "construction"
+        );
+
+        let on = task(3);
+        let multi = stage(&on, 1);
+        assert!(
+            multi.starts.len() >= 2,
+            "the saved iterations must buy a restart"
+        );
+        assert_eq!(multi.starts[0].evaluations, single.swarm.evaluations);
+        assert_eq!(
+            multi.starts[0].best, single.swarm.best_cost,
+            "the first swarm is the same"
+        );
+        let spent: u64 = multi.starts.iter().map(|s| s.evaluations).sum();
+        assert!(
+            spent <= 10 * (1 + 60),
+            "within the budget of the single swarm: {spent}"
+        );
+        let seeds: std::collections::BTreeSet<u64> = multi.starts.iter().map(|s| s.seed).collect();
+        assert_eq!(
+            seeds.len(),
+            multi.starts.len(),
+            "each start has its own seed"
+        );
+        // The refinement starts from the best swarm and is never worse than it.
+        let best = multi
+            .starts
+            .iter()
+            .map(|s| s.best)
+            .fold(f64::INFINITY, f64::min);
+        assert!(on.evaluate(&multi.refined).pseudo_cost <= best);
+        let two = stage(&on, 2);
+        assert_eq!(two.starts, multi.starts, "same starts on 2 threads");
+        assert_eq!(
+            two.refined, multi.refined,
+            "same refined point on 2 threads"
+        );
     }
 }

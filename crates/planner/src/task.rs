@@ -346,9 +346,20 @@ pub struct SearchSpec {
     /// off. See docs/planner.md, "Where the gap came from".
     #[serde(skip_serializing_if = "is_zero")]
     pub polish: u64,
+    /// Extra swarms of the global stage, run only on evaluations the swarm saved by
+    /// stopping early on the stagnation rule (never beyond `particles × (1 +
+    /// max_iterations)` in all), each from its own seed stream; the best swarm's point is
+    /// refined. 0 (default) = off, the plan of a single swarm. See docs/planner.md,
+    /// "Multi-start".
+    #[serde(skip_serializing_if = "is_zero_usize")]
+    pub restarts: usize,
 }
 
 fn is_zero(v: &u64) -> bool {
+    *v == 0
+}
+
+fn is_zero_usize(v: &usize) -> bool {
     *v == 0
 }
 
@@ -359,6 +370,7 @@ impl Default for SearchSpec {
             position_margin: 0.6,
             angle_margin: 0.5,
             polish: 0,
+            restarts: 0,
         }
     }
 }
