@@ -73,16 +73,16 @@ pub(crate) fn final_rows(problem: &Problem, decision: &[f64]) -> Option<FinalRow
     final_rows_with_clock(problem, decision).map(|(rows, check, report, _)| (rows, check, report))
 }
 
-/// [`final_rows`] and the rows' clock.
-fn final_rows_with_clock(
-    problem: &Problem,
-    decision: &[f64],
-) -> Option<(
+/// [`FinalRows`] and the clock of the rows.
+type ClockedRows = (
     Vec<crate::trajectory::EvaluatedRow>,
     crate::DenseCheck,
     Option<retime::TimingReport>,
     Clock,
-)> {
+);
+
+/// [`final_rows`] and the rows' clock.
+fn final_rows_with_clock(problem: &Problem, decision: &[f64]) -> Option<ClockedRows> {
     let TimingSpec::TimeOptimal(o) = problem.task().timing else {
         return None;
     };
@@ -116,16 +116,7 @@ fn final_rows_with_clock(
 /// slowed optimal timing and the mixed-cost-optimal timing (`mixed.rs`), the one with the
 /// lowest cost on the dense check's rows among those that pass it (by the swarm's rule,
 /// [`uniform_is_better`], if none does). `None` = the uniform clock.
-fn mixed_final(
-    problem: &Problem,
-    decision: &[f64],
-    o: &TimeOptimalOptions,
-) -> Option<(
-    Vec<crate::trajectory::EvaluatedRow>,
-    crate::DenseCheck,
-    Option<retime::TimingReport>,
-    Clock,
-)> {
+fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> Option<ClockedRows> {
     let (rows_u, check_u) = crate::rounds::dense_check(problem, decision);
     let tf_u = problem.travel_time(decision);
     let entry =
