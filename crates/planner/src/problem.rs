@@ -14,7 +14,7 @@ use crate::task::{
     TimeSpec, invalid,
 };
 use evaluate::measured_length;
-pub(crate) use evaluate::{LegExtremes, penalty};
+pub(crate) use evaluate::{LegExtremes, penalty, pseudo_cost_of};
 
 /// Penalty added per Simpson node at which the inverse dynamics fails (singular `Jacob`,
 /// vertical leg): larger than any feasible cost of the chapter's problems by orders of

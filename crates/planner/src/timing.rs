@@ -334,11 +334,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     };
     let pseudo_cost = cost + pen;
     Evaluation {
-        pseudo_cost: if pseudo_cost.is_nan() {
-            f64::INFINITY
-        } else {
-            pseudo_cost
-        },
+        pseudo_cost: crate::problem::pseudo_cost_of(pseudo_cost),
         cost,
         penalty: pen,
         force_integral: force,

@@ -206,11 +206,7 @@ impl Problem {
         );
         let pseudo_cost = cost + penalty;
         Evaluation {
-            pseudo_cost: if pseudo_cost.is_nan() {
-                f64::INFINITY
-            } else {
-                pseudo_cost
-            },
+            pseudo_cost: pseudo_cost_of(pseudo_cost),
             cost,
             penalty,
             force_integral,
@@ -242,5 +238,15 @@ pub(crate) fn penalty(
         }
     } else {
         0.0
+    }
+}
+
+/// The pseudo-cost the optimisers see: `cost + penalty`, with NaN (a failed quantity
+/// somewhere) made `+∞` so that such a path never wins.
+pub(crate) fn pseudo_cost_of(cost_plus_penalty: f64) -> f64 {
+    if cost_plus_penalty.is_nan() {
+        f64::INFINITY
+    } else {
+        cost_plus_penalty
     }
 }
