@@ -275,13 +275,7 @@ mod tests {
             .collect()
     }
 
-    fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(f)
-    }
+    use crate::test_pool::in_pool;
 
     #[test]
     fn parallel_dense_check_is_the_sequential_one_for_any_thread_count() {

@@ -81,3 +81,16 @@ pub fn load(task_path: impl AsRef<std::path::Path>) -> Result<Problem, PlanError
     })?;
     Problem::new(task, robot)
 }
+
+/// Tests' private rayon pools (the thread-count invariance tests).
+#[cfg(test)]
+mod test_pool {
+    /// Run `f` on a private pool of `threads` threads.
+    pub(crate) fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(f)
+    }
+}

@@ -602,13 +602,7 @@ mod tests {
         assert_eq!(p.evaluate(&x).pseudo_cost, r.cost_after);
     }
 
-    fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(f)
-    }
+    use crate::test_pool::in_pool;
 
     #[test]
     fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_not_matter() {
