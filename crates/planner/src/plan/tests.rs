@@ -1,0 +1,202 @@
+use super::*;
+use crate::constraints::tests::{TIME_PLAN, force_peaks, problem_on};
+use crate::rounds::{RoundsOutcome, RoundsReport, dense_check};
+
+/// The shipped `time` plan's path run in 4 s on the machine without joint limits,
+/// rate limits out of the way: its force peaks between two Simpson nodes.
+const RATES: &str = r#""ldot_max": 100.0, "lddot_max": 100.0"#;
+
+fn fast_path() -> Vec<f64> {
+    let mut d = TIME_PLAN.to_vec();
+    d.push(4.0);
+    d
+}
+
+/// Rounds that "ended" infeasible, built by hand: the fast path under `limits` it
+/// breaks, with the violating instants priced as constraint points. The optimiser
+/// budget is tiny (10 particles × 10 iterations, a 200-evaluation refinement, 2
+/// rounds) so the test stays fast.
+fn infeasible_rounds(limits: &str) -> (pso::Settings, RoundsOutcome) {
+    let p = problem_on(
+        "chapter-no-spin.json",
+        &format!(
+            r#", "limits": {{{limits}}}, "resolution": {{"node_margin": 0.0, "constraint_rounds": 2}},
+               "optimizer": {{"particles": 10, "max_iterations": 10}}, "refine": {{"evaluations": 200}}"#
+        ),
+    );
+    let d = fast_path();
+    let (rows, check) = dense_check(&p, &d);
+    assert!(!check.feasible, "construction: the path must break f_max");
+    let points = crate::constraints::violating_instants(&p, &rows, &check, p.travel_time(&d));
+    assert!(
+        !points.is_empty(),
+        "construction: the violation must be seen"
+    );
+    let with = p.with_constraint_points(points.clone(), 0.0);
+    let checked = dense_check(&with, &d);
+    let mut settings = p.task().optimizer.clone();
+    settings.seed = p.task().seed;
+    let outcome = RoundsOutcome {
+        problem: with,
+        decision: d,
+        checked: Some(checked),
+        report: RoundsReport {
+            rounds: 1,
+            max_rounds: 2,
+            points,
+            feasible_after: vec![false, false],
+            evaluations: 0,
+            skipped: None,
+            global_restart: None,
+        },
+    };
+    (settings, outcome)
+}
+
+#[test]
+fn the_global_restart_replaces_infeasible_rounds_by_its_feasible_result() {
+    let (node, dense) = force_peaks(
+        &problem_on(
+            "chapter-no-spin.json",
+            &format!(r#", "limits": {{"f_max": 1e5, {RATES}}}"#),
+        ),
+        &fast_path(),
+    );
+    assert!(
+        dense > node + 1.0,
+        "construction: peak {dense} N vs nodes {node} N"
+    );
+    let f_max = 0.5 * (node + dense);
+    let (settings, outcome) = infeasible_rounds(&format!(r#""f_max": {f_max}, {RATES}"#));
+    assert!(restart_needed(&outcome));
+    let out = global_restart(&settings, outcome).unwrap();
+    let r = out.report.global_restart.clone().expect("the restart ran");
+    // Travel time is free up to 30 s: a slower path keeps f_max, and the restart's
+    // swarm (seed + 1) and rounds find one.
+    assert!(r.feasible, "{r:?}");
+    assert!(r.evaluations > 0);
+    let (_, recheck) = dense_check(&out.problem, &out.decision);
+    assert!(recheck.feasible, "{:?}", recheck.violations);
+    assert_ne!(out.decision, fast_path(), "the restart's point was kept");
+    // The report adds the restart's rounds to the first ones.
+    assert_eq!(out.report.feasible_after[..2], [false, false]);
+    assert_eq!(out.report.feasible_after.last(), Some(&true));
+    assert!(out.report.rounds >= 1);
+    assert!(!restart_needed(&out));
+}
+
+#[test]
+fn an_infeasible_restart_keeps_the_rounds_point() {
+    // A leg-speed limit no path can keep: the move changes some leg's length by
+    // tens of centimetres, which takes more than 0.001 m/s even over the longest
+    // travel time (30 s). The restart must report failure and change nothing.
+    let (settings, outcome) = infeasible_rounds(r#""ldot_max": 0.001, "lddot_max": 100.0"#);
+    assert!(restart_needed(&outcome));
+    let before = outcome.clone();
+    let out = global_restart(&settings, outcome).unwrap();
+    let r = out.report.global_restart.clone().expect("the restart ran");
+    assert!(!r.feasible && r.evaluations > 0, "{r:?}");
+    assert_eq!(out.decision, before.decision);
+    assert_eq!(out.report.points, before.report.points);
+    assert_eq!(out.report.feasible_after, before.report.feasible_after);
+}
+
+#[test]
+fn the_polish_is_off_by_default_and_never_worse() {
+    let on = |extra: &str| {
+        problem_on(
+            "chapter-no-spin.json",
+            &format!(r#", "limits": {{"f_max": 1e5, {RATES}}}{extra}"#),
+        )
+    };
+    let d = fast_path();
+    assert!(crate::refine::polish(&on(""), &d).unwrap().is_none());
+    let p = on(r#", "search": {"polish": 120}"#);
+    let (x, r) = crate::refine::polish(&p, &d)
+        .unwrap()
+        .expect("polish is on");
+    assert!(r.evaluations <= 120 && r.evaluations > 1, "{r:?}");
+    assert!(r.cost_after <= r.cost_before, "{r:?}");
+    assert_eq!(p.evaluate(&x).pseudo_cost, r.cost_after);
+}
+
+use crate::test_pool::in_pool;
+
+#[test]
+fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_not_matter() {
+    // A small swarm (10 × 60) with a loose stall rule (3 iterations below 50 %
+    // relative improvement) so that it stops early and leaves iterations for a
+    // restart; a 200-evaluation refinement keeps the test fast.
+    let task = |restarts: usize| {
+        problem_on(
+            "chapter-no-spin.json",
+            &format!(
+                r#", "optimizer": {{"particles": 10, "max_iterations": 60,
+                      "stall": {{"iterations": 3, "tolerance": 0.5}}}},
+                   "refine": {{"evaluations": 200}}, "search": {{"restarts": {restarts}}}"#
+            ),
+        )
+    };
+    let stage = |p: &Problem, threads: usize| {
+        let mut settings = p.task().optimizer.clone();
+        settings.seed = p.task().seed;
+        in_pool(threads, || {
+            global_stage(p, &settings, p.straight_line_guess(), pso::NoObserver).unwrap()
+        })
+    };
+    let off = task(0);
+    let single = stage(&off, 1);
+    assert!(single.starts.is_empty(), "off: no per-start report");
+    // Off is exactly the stage before restarts existed: one swarm, its best refined.
+    let mut settings = off.task().optimizer.clone();
+    settings.seed = off.task().seed;
+    let swarm = pso::Solver::new(&settings, off.bounds())
+        .initial_guess(off.straight_line_guess())
+        .run(&off)
+        .unwrap();
+    let (want, _) = crate::refine::refine(&off, &swarm.best_position)
+        .unwrap()
+        .expect("refine is on");
+    assert_eq!(single.refined, want, "bit for bit");
+    assert_eq!(
+        single.swarm.stop_reason,
+        pso::StopReason::Stall,
+        "construction"
+    );
+
+    let on = task(3);
+    let multi = stage(&on, 1);
+    assert!(
+        multi.starts.len() >= 2,
+        "the saved iterations must buy a restart"
+    );
+    assert_eq!(multi.starts[0].evaluations, single.swarm.evaluations);
+    assert_eq!(
+        multi.starts[0].best, single.swarm.best_cost,
+        "the first swarm is the same"
+    );
+    let spent: u64 = multi.starts.iter().map(|s| s.evaluations).sum();
+    assert!(
+        spent <= 10 * (1 + 60),
+        "within the budget of the single swarm: {spent}"
+    );
+    let seeds: std::collections::BTreeSet<u64> = multi.starts.iter().map(|s| s.seed).collect();
+    assert_eq!(
+        seeds.len(),
+        multi.starts.len(),
+        "each start has its own seed"
+    );
+    // The refinement starts from the best swarm and is never worse than it.
+    let best = multi
+        .starts
+        .iter()
+        .map(|s| s.best)
+        .fold(f64::INFINITY, f64::min);
+    assert!(on.evaluate(&multi.refined).pseudo_cost <= best);
+    let two = stage(&on, 2);
+    assert_eq!(two.starts, multi.starts, "same starts on 2 threads");
+    assert_eq!(
+        two.refined, multi.refined,
+        "same refined point on 2 threads"
+    );
+}
