@@ -37,7 +37,7 @@ pub use machine::{
     INTERFERENCE_MARGIN_FACTOR, INTERFERENCE_TOLERANCE, INTERFERENCE_WEIGHT, InterferenceCheck,
     JOINT_LIMIT_WEIGHT, JointWorst, JointsCheck,
 };
-pub use plan::{CostReport, OptimizerReport, Plan, Progress, Summary, plan};
+pub use plan::{CostReport, OptimizerReport, Plan, Progress, Summary, plan, plan_with_stop};
 pub use problem::{
     Evaluation, ON_BOUND_FRACTION, Problem, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY,
     ViolationCounts,

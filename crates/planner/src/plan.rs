@@ -1,5 +1,6 @@
 //! Running the optimiser on a problem and reporting the result.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use serde::Serialize;
@@ -112,7 +113,26 @@ pub struct Progress {
 /// # Errors
 /// [`pso::PsoError`] for invalid optimiser settings (already validated with the task, so
 /// in practice unreachable).
-pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Plan, pso::PsoError> {
+pub fn plan(problem: &Problem, progress: impl FnMut(&Progress)) -> Result<Plan, pso::PsoError> {
+    let never = AtomicBool::new(false);
+    Ok(plan_with_stop(problem, progress, &never)?.expect("the stop flag is never set"))
+}
+
+/// [`plan`] that gives up when `stop` is set (by another thread, a signal handler or the
+/// `progress` callback): the swarm ends after the iteration in which it sees the flag, and
+/// the stages after it (refinement, constraint-point rounds, final timing) are skipped.
+/// Returns `Ok(None)` when stopped: a plan cut short is not a plan (its limits were never
+/// dense-checked), so nothing is returned to be written. With `stop` never set it is
+/// [`plan`], bit for bit.
+///
+/// # Errors
+/// As [`plan`].
+pub fn plan_with_stop(
+    problem: &Problem,
+    mut progress: impl FnMut(&Progress),
+    stop: &AtomicBool,
+) -> Result<Option<Plan>, pso::PsoError> {
+    let stopped = || stop.load(Ordering::Relaxed);
     let start = Instant::now();
     let mut settings = problem.task().optimizer.clone();
     settings.seed = problem.task().seed;
@@ -123,7 +143,7 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
     // the best point moved (most iterations keep it): one serial evaluation per iteration
     // otherwise.
     let mut flagged: Option<(Vec<f64>, bool)> = None;
-    let observer = |info: &pso::IterationInfo<'_>| {
+    let observer = pso::ControlFn(|info: &pso::IterationInfo<'_>| {
         let feasible = match &flagged {
             Some((x, f)) if x.as_slice() == info.best_position => *f,
             _ => {
@@ -138,14 +158,22 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
             best: info.best_cost,
             feasible,
             evaluations: info.evaluations,
-        })
-    };
+        });
+        if stopped() {
+            pso::Control::Stop
+        } else {
+            pso::Control::Continue
+        }
+    });
     let GlobalOutcome {
         swarm: result,
         refined,
         refine,
         starts,
     } = global_stage(problem, &settings, guess, observer)?;
+    if stopped() {
+        return Ok(None);
+    }
     // Continuous-feasibility stage (rounds.rs): constraint-point rounds from the refined
     // point. `best` is the final decision vector.
     let mut rounds = crate::rounds::constraint_rounds(problem, refined);
@@ -166,6 +194,9 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
             rounds.decision = x;
             rounds.checked = Some(checked);
         }
+    }
+    if stopped() {
+        return Ok(None);
     }
     let (problem, best) = (&rounds.problem, rounds.decision.clone());
     let evaluation = problem.evaluate(&best);
@@ -199,7 +230,7 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
             x.iter().copied().collect()
         })
         .collect();
-    Ok(Plan {
+    Ok(Some(Plan {
         on_bound: problem.on_bound(&best),
         constraint_rounds: rounds.report,
         decision: best,
@@ -223,7 +254,7 @@ pub fn plan(problem: &Problem, mut progress: impl FnMut(&Progress)) -> Result<Pl
         control_points,
         timing,
         refine,
-    })
+    }))
 }
 
 /// What [`global_stage`] found.

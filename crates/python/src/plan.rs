@@ -1,6 +1,9 @@
 //! `stewart.plan`: optimise a task and dense-check the plan, as `stewart plan` does, without
 //! writing files.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
 use planner::trajectory::{EvaluatedRow, output_header};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -86,13 +89,26 @@ fn cells(r: &EvaluatedRow) -> impl Iterator<Item = f64> + '_ {
         .chain(std::iter::once(r.id.det_jacobian))
 }
 
+/// How often a running `plan()` looks for Python signals: Ctrl-C is answered within this
+/// plus one swarm iteration (or the refinement stage, if it is running).
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Why the planning thread gave no plan.
+enum Interrupted {
+    /// A Python signal handler raised (Ctrl-C: `KeyboardInterrupt`).
+    Signal(PyErr),
+    /// The planner's own error.
+    Failed(String),
+}
+
 /// Plan a task as `stewart plan` does, without writing files.
 ///
 /// `task`: a task file path (its `robot` relative to the file) or a dict with the task
 /// file's keys (its `robot` a path relative to the current directory, or a robot dict).
 /// `seed` overrides the task's seed; `threads` (>= 1) runs the optimiser on a private pool
 /// of that many threads (default: all cores); the plan does not depend on it. The GIL is
-/// released while planning. Returns a `PlanResult` (arrays in SI units and radians).
+/// released while planning, and Ctrl-C (`KeyboardInterrupt`) stops it within about one
+/// swarm iteration. Returns a `PlanResult` (arrays in SI units and radians).
 /// Raises `TaskError` / `RobotError` naming the field.
 #[pyfunction]
 #[pyo3(signature = (task, *, seed = None, threads = None))]
@@ -106,9 +122,10 @@ pub(crate) fn plan(
         return Err(PyValueError::new_err("threads must be at least 1"));
     }
     let problem = load_problem(task, seed)?;
+    let stop = AtomicBool::new(false);
     let outcome = py.detach(|| {
-        let run = || planner::plan(&problem, |_| {}).map_err(|e| e.to_string());
-        match threads {
+        let run = || planner::plan_with_stop(&problem, |_| {}, &stop).map_err(|e| e.to_string());
+        let pooled = || match threads {
             // A pool of our own: the process-wide rayon pool stays as it was.
             Some(n) => rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
@@ -116,9 +133,39 @@ pub(crate) fn plan(
                 .map_err(|e| format!("cannot start {n} threads: {e}"))?
                 .install(run),
             None => run(),
-        }
+        };
+        // The plan runs on a thread of its own while this one, the caller's, looks for
+        // signals: Python runs its handlers (Ctrl-C's KeyboardInterrupt) only on the main
+        // thread and only with the GIL, which planning does not hold.
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(pooled);
+            let mut interrupt = None;
+            while !worker.is_finished() {
+                std::thread::sleep(SIGNAL_POLL);
+                if interrupt.is_none()
+                    && let Err(e) = Python::attach(|py| py.check_signals())
+                {
+                    stop.store(true, Ordering::Relaxed);
+                    interrupt = Some(e);
+                }
+            }
+            // A panic in the planner reaches Python as before (pyo3's PanicException).
+            let result = worker
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+            match interrupt {
+                Some(e) => Err(Interrupted::Signal(e)),
+                None => result.map_err(Interrupted::Failed),
+            }
+        })
     });
-    let plan = outcome.map_err(|e| TaskError::new_err(format!("optimizer: {e}")))?;
+    let plan = match outcome {
+        Ok(Some(plan)) => plan,
+        // Stopped without a signal cannot happen (only a signal sets the flag).
+        Ok(None) => return Err(TaskError::new_err("optimizer: stopped")),
+        Err(Interrupted::Signal(e)) => return Err(e),
+        Err(Interrupted::Failed(e)) => return Err(TaskError::new_err(format!("optimizer: {e}"))),
+    };
     let summary = plan.summary(&problem);
     let a = TrajectoryArrays::new(py, &plan.rows);
     Ok(PlanResult {

@@ -5,6 +5,7 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
 import stewart
 from pyhelpers import ci_task
@@ -74,3 +75,29 @@ def test_gil_released_while_planning():
     longest_pause = float(np.diff(during).max())
     assert end - start > 0.05, "plan too short to tell"
     assert longest_pause < 0.5 * (end - start), (longest_pause, end - start)
+
+
+def test_ctrl_c_stops_a_running_plan_and_the_next_plan_still_works():
+    """SIGINT during `plan()` raises KeyboardInterrupt promptly (the plan runs without the
+    GIL, so only the binding's signal polling can answer it), and the module is usable
+    after it."""
+    import os
+    import signal
+
+    # About 2.4 million evaluations: minutes of planning if the interrupt were ignored.
+    task = ci_task("force-constant", optimizer={"particles": 80, "max_iterations": 30000, "stall": None})
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            stewart.plan(task, threads=1)
+    finally:
+        timer.cancel()
+    waited = time.monotonic() - start
+    # Not a speed goal: the uninterrupted call takes minutes, so 30 s only tells "stopped
+    # early" from "ran to the end" with a wide margin for a loaded machine (the answer
+    # comes within one 50 ms poll plus one swarm iteration, about 10 ms here).
+    assert waited < 30.0, f"plan() ran {waited:.1f} s after Ctrl-C"
+    again = stewart.plan(ci_task("force-constant"), threads=1)
+    assert again.feasible

@@ -200,3 +200,38 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
         "same refined point on 2 threads"
     );
 }
+
+/// The stop flag, set by the progress callback at iteration 3, ends the swarm after that
+/// iteration and skips every later stage; never set, `plan_with_stop` is `plan`.
+#[test]
+fn a_set_stop_flag_ends_the_plan_after_the_iteration_that_sees_it() {
+    let p = problem_on(
+        "chapter-no-spin.json",
+        r#", "optimizer": {"particles": 10, "max_iterations": 40, "stall": null}, "refine": {"evaluations": 200}"#,
+    );
+    let stop = AtomicBool::new(false);
+    let mut seen = Vec::new();
+    let out = plan_with_stop(
+        &p,
+        |pr| {
+            seen.push(pr.iteration);
+            if pr.iteration == 3 {
+                stop.store(true, Ordering::Relaxed);
+            }
+        },
+        &stop,
+    )
+    .unwrap();
+    assert!(out.is_none(), "a stopped plan returns no plan");
+    // Iterations 0 (the initial swarm) to 3, then nothing: the swarm did not go on to 40.
+    assert_eq!(seen, vec![0, 1, 2, 3]);
+
+    let never = AtomicBool::new(false);
+    let a = plan_with_stop(&p, |_| {}, &never)
+        .unwrap()
+        .expect("not stopped");
+    let b = plan(&p, |_| {}).unwrap();
+    assert_eq!(a.decision, b.decision);
+    assert_eq!(a.optimizer.evaluations, b.optimizer.evaluations);
+    assert_eq!(a.optimizer.iterations, 40);
+}

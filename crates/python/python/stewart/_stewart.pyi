@@ -193,7 +193,8 @@ def plan(
     or a dict with the task file's keys, whose ``robot`` is a path relative to the current
     directory or a robot dict. ``seed`` overrides the task's seed; ``threads`` (>= 1)
     runs the optimiser on a private pool of that many threads (default: rayon's global
-    pool, all cores); the result does not depend on it. The GIL is released while planning.
+    pool, all cores); the result does not depend on it. The GIL is released while
+    planning; Ctrl-C stops it (KeyboardInterrupt, no partial plan).
 
     Raises ``TaskError`` / ``RobotError`` naming the field, ``FileNotFoundError`` for a
     missing file, ``TypeError`` for a task that is neither a path nor a dict."""
