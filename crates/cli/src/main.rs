@@ -8,7 +8,8 @@
 //! ```
 //! Exit codes (`output::EXIT_CODES`, also in `--help` and the README): 0 success; 1
 //! error (bad input, I/O; nothing written); 2 usage error (clap's); 3 a plan was written
-//! but the dense post-check found it infeasible.
+//! but the dense post-check found it infeasible; 130 `plan` stopped by Ctrl-C or SIGTERM
+//! (nothing written).
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -9,12 +9,16 @@ Exit codes:
   0  success (also when the reader of standard output goes away, as in `| head`)
   1  error: bad input, I/O failure; nothing was written
   2  usage error (unknown option, missing argument)
-  3  `plan` wrote its result, but the dense check found it infeasible";
+  3  `plan` wrote its result, but the dense check found it infeasible
+  130  `plan` stopped by Ctrl-C or SIGTERM; nothing was written";
 
 /// Exit code of an error (nothing written).
 pub(crate) const EXIT_ERROR: u8 = 1;
 /// Exit code of a plan that was written but is infeasible.
 pub(crate) const EXIT_INFEASIBLE: u8 = 3;
+/// Exit code of a plan stopped by Ctrl-C or SIGTERM (128 + SIGINT, the shell's
+/// convention); nothing was written.
+pub(crate) const EXIT_INTERRUPTED: u8 = 130;
 
 /// The reader of standard output closed it (`EPIPE`): not an error worth a message.
 #[derive(Debug, thiserror::Error)]

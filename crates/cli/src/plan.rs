@@ -2,11 +2,13 @@
 
 use std::path::Path;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result};
 use planner::trajectory::to_csv;
 
 use crate::outdir::StagedDir;
+use crate::output::EXIT_INTERRUPTED;
 
 /// Run the command.
 pub(crate) fn run(
@@ -30,6 +32,10 @@ pub(crate) fn run(
         t.seed = s;
         problem = planner::Problem::new(t, problem.robot().clone())?;
     }
+    // Ctrl-C (or SIGTERM) from here on stops the plan and writes nothing: the staging
+    // directory is removed on the way out and --out stays as it was. A second one exits
+    // at once.
+    let interrupted = interrupt_flag();
     // Before the optimisation: an --out that cannot be written fails now, not after it.
     let staged = StagedDir::prepare(out)?;
     let bar = if quiet {
@@ -42,16 +48,28 @@ pub(crate) fn run(
         );
         b
     };
-    let plan = planner::plan(&problem, |p| {
-        bar.set_position(p.iteration as u64);
-        bar.set_message(format!(
-            "best {:.6e}  {}  {} evals",
-            p.best,
-            if p.feasible { "feasible" } else { "infeasible" },
-            p.evaluations
-        ));
-    })?;
+    let plan = planner::plan_with_stop(
+        &problem,
+        |p| {
+            bar.set_position(p.iteration as u64);
+            bar.set_message(format!(
+                "best {:.6e}  {}  {} evals",
+                p.best,
+                if p.feasible { "feasible" } else { "infeasible" },
+                p.evaluations
+            ));
+        },
+        interrupted,
+    )?;
     bar.finish_and_clear();
+    let Some(plan) = plan.filter(|_| !interrupted.load(Ordering::SeqCst)) else {
+        drop(staged);
+        eprintln!(
+            "stewart: interrupted; no plan written ({} is unchanged)",
+            out.display()
+        );
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    };
     let summary = plan.summary(&problem);
     let summary_json = serde_json::to_string_pretty(&summary)? + "\n";
     staged.write("trajectory.csv", to_csv(&plan.rows).as_bytes())?;
@@ -69,6 +87,27 @@ pub(crate) fn run(
         summary.feasible,
         &summary.violations,
     )
+}
+
+/// The flag the Ctrl-C/SIGTERM handler sets; installed once per process. The first signal
+/// asks the planner to stop (it ends after the current swarm iteration); a second one
+/// exits at once with [`EXIT_INTERRUPTED`]. If no handler can be installed, the signals keep
+/// their default action (the process ends, the staging directory stays behind) and
+/// planning goes on.
+fn interrupt_flag() -> &'static AtomicBool {
+    static FLAG: AtomicBool = AtomicBool::new(false);
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        let installed = ctrlc::set_handler(|| {
+            if FLAG.swap(true, Ordering::SeqCst) {
+                std::process::exit(i32::from(EXIT_INTERRUPTED));
+            }
+        });
+        if let Err(e) = installed {
+            eprintln!("stewart: warning: Ctrl-C will not stop the plan cleanly: {e}");
+        }
+    });
+    &FLAG
 }
 
 fn summary_text(s: &planner::Summary, out: &Path) -> String {

@@ -377,7 +377,7 @@ fn readme_and_help_agree_with_the_repository() {
     );
     // How to get `stewart` on the PATH, and the exit-code table.
     assert!(readme.contains("cargo install --path crates/cli"));
-    for row in ["| 0 |", "| 1 |", "| 2 |", "| 3 |"] {
+    for row in ["| 0 |", "| 1 |", "| 2 |", "| 3 |", "| 130 |"] {
         assert!(
             readme.contains(row),
             "README's exit-code table lacks `{row}`"
@@ -433,4 +433,56 @@ fn out_of_range_numbers_are_named_not_blamed_on_the_jacobian() {
         assert!(!err.contains("singular") && !err.contains("inf"), "{err}");
         assert!(!out.exists());
     }
+}
+
+/// Ctrl-C (SIGINT) during `stewart plan` stops it: exit 130, a message, and nothing
+/// written or left behind (the staging directory beside --out is removed, --out is not
+/// created). Without the handler the process would die by the signal (no exit code) and
+/// leave the staging directory.
+#[test]
+fn ctrl_c_stops_the_plan_and_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    // Millions of evaluations: minutes of planning unless the signal stops it.
+    let t = task(
+        dir.path(),
+        r#"{"f_max": 10000}"#,
+        r#"{"particles": 80, "max_iterations": 100000, "stall": null}"#,
+    );
+    let out = dir.path().join("out");
+    let child = stewart()
+        .arg("plan")
+        .arg(&t)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The handler is installed before the staging directory is made, so once that
+    // directory exists the signal reaches the handler.
+    let start = Instant::now();
+    while std::fs::read_dir(dir.path()).unwrap().count() < 2 {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the staging directory never appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("interrupted; no plan written"),
+        "{}",
+        stderr(&o)
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("task.json")]);
 }
