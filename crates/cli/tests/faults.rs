@@ -40,6 +40,18 @@ fn small_task(dir: &Path) -> PathBuf {
     )
 }
 
+/// `stewart plan TASK --out OUT --quiet`, run to its end.
+fn plan_quiet(task: &Path, out: &Path) -> Output {
+    stewart()
+        .arg("plan")
+        .arg(task)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .output()
+        .unwrap()
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -75,14 +87,7 @@ fn exit_codes_separate_usage_errors_from_infeasible_plans() {
         r#"{"particles": 8, "max_iterations": 3}"#,
     );
     let out = dir.path().join("out");
-    let o = stewart()
-        .arg("plan")
-        .arg(&t)
-        .arg("--out")
-        .arg(&out)
-        .arg("--quiet")
-        .output()
-        .unwrap();
+    let o = plan_quiet(&t, &out);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(stderr(&o).contains("NOT feasible"));
     assert!(out.join("trajectory.csv").is_file() && out.join("summary.json").is_file());
@@ -249,14 +254,7 @@ fn an_out_directory_with_other_files_is_refused_and_kept() {
     std::fs::write(out.join("summary.json"), "old").unwrap();
     // "a directory in the way" of the summary: refused up front, the old files stay.
     std::fs::create_dir(out.join("trajectory.csv")).unwrap();
-    let o = stewart()
-        .arg("plan")
-        .arg(&t)
-        .arg("--out")
-        .arg(&out)
-        .arg("--quiet")
-        .output()
-        .unwrap();
+    let o = plan_quiet(&t, &out);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("`trajectory.csv`"), "{}", stderr(&o));
     assert_eq!(
@@ -266,14 +264,7 @@ fn an_out_directory_with_other_files_is_refused_and_kept() {
     // A previous plan's directory is replaced, pair and all.
     std::fs::remove_dir(out.join("trajectory.csv")).unwrap();
     std::fs::write(out.join("trajectory.csv"), "old").unwrap();
-    let o = stewart()
-        .arg("plan")
-        .arg(&t)
-        .arg("--out")
-        .arg(&out)
-        .arg("--quiet")
-        .output()
-        .unwrap();
+    let o = plan_quiet(&t, &out);
     assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
@@ -287,14 +278,7 @@ fn inverse_dynamics_reads_the_planners_own_trajectory() {
     let dir = tempfile::tempdir().unwrap();
     let t = small_task(dir.path());
     let out = dir.path().join("out");
-    let o = stewart()
-        .arg("plan")
-        .arg(&t)
-        .arg("--out")
-        .arg(&out)
-        .arg("--quiet")
-        .output()
-        .unwrap();
+    let o = plan_quiet(&t, &out);
     assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
     let planned = out.join("trajectory.csv");
     let again = dir.path().join("again.csv");
