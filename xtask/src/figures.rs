@@ -252,9 +252,11 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     } else if task.optimizer == planner::default_optimizer() {
         // The reproduction runs the chapter's budget, 40 particles × 350 iterations; the
         // planner's default spends about the same evaluations as 80 × 174
-        // (docs/planner.md, "Measuring plan quality").
+        // (docs/planner.md, "Measuring plan quality"). All 350 iterations, as the
+        // chapter's figures: the default stagnation stop is off here.
         task.optimizer.particles = CHAPTER_PARTICLES;
         task.optimizer.max_iterations = CHAPTER_ITERATIONS;
+        task.optimizer.stall = None;
     }
     if let Some(seed) = seed {
         task.seed = seed;
