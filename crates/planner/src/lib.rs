@@ -57,7 +57,7 @@ pub use task::{
     EnergyDefinition, LengthMeasure, Limits, MAX_CONSTRAINT_ROUNDS, Orientation, PenaltySpec,
     PenaltyStyle, Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
 };
-pub use timing::{TimeOptimalOptions, TimingSpec};
+pub use timing::{SwarmRms, TimeOptimalOptions, TimingSpec};
 pub use workspace::{ANGLE_GRID, POSITION_GRID};
 
 /// Errors of planning.

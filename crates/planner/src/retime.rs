@@ -356,6 +356,35 @@ pub fn retime(
     decision: &[f64],
     options: &RetimeOptions,
 ) -> Result<Retimed, RetimeError> {
+    retime_with(problem, decision, options, RmsStage::default())
+}
+
+/// How a re-timing meets a binding RMS rating beyond the uniform slow-down and the
+/// force-capped family (`rms_cap.rs`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RmsStage {
+    /// Run the RMS DP (`rms_dp.rs`) too.
+    pub(crate) dp: bool,
+    /// Its levels of `ṡ²` per grid point (`None`: [`rms_dp::rms_dp_levels`]).
+    pub(crate) levels: Option<usize>,
+}
+
+impl Default for RmsStage {
+    fn default() -> Self {
+        RmsStage {
+            dp: true,
+            levels: None,
+        }
+    }
+}
+
+/// [`retime`] with the RMS stage chosen.
+pub(crate) fn retime_with(
+    problem: &Problem,
+    decision: &[f64],
+    options: &RetimeOptions,
+    rms: RmsStage,
+) -> Result<Retimed, RetimeError> {
     if options.grid < 2 {
         return Err(RetimeError::Invalid {
             field: "grid",
@@ -470,8 +499,9 @@ pub fn retime(
     let (rows, failed) = sample_uniform(problem, &path, &solution, options.rate_hz, slowdown);
     let check = check(problem, &rows, failed);
     // Where the RMS limit binds on the time-optimal timing itself (no smooth option, no
-    // requested slow-down), the RMS-limited minimum-time DP (rms_dp.rs) on the same grid;
-    // the faster of it and the uniform slow-down that passes the dense check is kept.
+    // requested slow-down), two more timings of the same grid that meet it: the fastest
+    // force-capped optimum (rms_cap.rs) and the RMS-limited minimum-time DP (rms_dp.rs);
+    // the fastest of the three that passes the dense check is kept.
     let mut thermal = None;
     let (solution, slowdown, thermal_slowdown, rows, check) = if options.smooth.is_none()
         && options.slowdown == 1.0
@@ -479,15 +509,24 @@ pub fn retime(
     {
         // thermal_slowdown stays 1 where no uniform slow-down meets the rating.
         let t_f_slowdown = (thermal_slowdown > 1.0).then_some(solution.total_time * slowdown);
+        let cap = rms_cap::fastest_capped(problem.robot(), &tp, &solution, &points, options.margin);
+        let levels = rms
+            .levels
+            .unwrap_or_else(|| rms_dp::rms_dp_levels(points.len() - 1));
         let t_dp = Instant::now();
-        let dp = rms_dp::fastest_within_rms(
-            problem,
-            &tp,
-            &solution,
-            &points,
-            options.margin,
-            rms_dp::rms_dp_levels(points.len() - 1),
-        );
+        let dp = if rms.dp {
+            rms_dp::fastest_within_rms(
+                problem,
+                &tp,
+                &solution,
+                &points,
+                options.margin,
+                levels,
+                rms_dp::REFINEMENTS,
+            )
+        } else {
+            None
+        };
         let dp_time_s = t_dp.elapsed().as_secs_f64();
         let mut report = ThermalReport {
             method: "uniform slow-down".into(),
@@ -497,23 +536,58 @@ pub fn retime(
             multiplier: None,
             dual_bound: None,
             dp_solves: dp.as_ref().map_or(0, |d| d.solves),
-            dp_levels: rms_dp::rms_dp_levels(points.len() - 1),
+            dp_levels: levels,
             dp_time_s,
+            t_f_force_cap: cap.as_ref().map(|c| c.time()),
+            force_cap_beta: cap.as_ref().map(|c| c.beta),
+            force_cap_feasible: None,
+            force_cap_solves: cap.as_ref().map_or(0, |c| c.solves),
         };
         let mut chosen = (solution, slowdown, thermal_slowdown, rows, check);
+        let mut alternatives: Vec<(f64, bool, topp::Solution, f64)> = Vec::new();
+        if let Some(c) = cap {
+            alternatives.push((c.time(), false, c.solution, c.slowdown));
+        }
         if let Some(d) = dp {
-            let t = d.solution.total_time * d.slowdown;
-            report.t_f_dp = Some(t);
+            report.t_f_dp = Some(d.solution.total_time * d.slowdown);
             report.multiplier = Some(d.multiplier);
             report.dual_bound = Some(d.dual_bound);
-            if t_f_slowdown.is_none_or(|ts| t < ts) {
-                let (r, f) =
-                    sample_uniform(problem, &path, &d.solution, options.rate_hz, d.slowdown);
-                let c = crate::check::check(problem, &r, f);
+            alternatives.push((
+                d.solution.total_time * d.slowdown,
+                true,
+                d.solution,
+                d.slowdown,
+            ));
+        }
+        // Fastest first (the DP first on a tie: it was the only one before the cap).
+        alternatives.sort_by(|p, q| p.0.total_cmp(&q.0).then(q.1.cmp(&p.1)));
+        let mut replaced = false;
+        for (t, is_dp, sol, k) in alternatives {
+            // Sorted, so every later one is no faster than the uniform slow-down either.
+            if t_f_slowdown.is_some_and(|ts| t >= ts) {
+                break;
+            }
+            let (r, f) = sample_uniform(problem, &path, &sol, options.rate_hz, k);
+            let c = crate::check::check(problem, &r, f);
+            if is_dp {
                 report.dp_feasible = Some(c.feasible);
-                if c.feasible || !chosen.4.feasible {
-                    report.method = "rms-constrained dynamic programming".into();
-                    chosen = (d.solution, d.slowdown, d.slowdown, r, c);
+            } else {
+                report.force_cap_feasible = Some(c.feasible);
+            }
+            // An infeasible one only replaces an infeasible slow-down, and only the first
+            // (fastest) such.
+            if c.feasible || (!chosen.4.feasible && !replaced) {
+                replaced = true;
+                report.method = if is_dp {
+                    "rms-constrained dynamic programming"
+                } else {
+                    "force cap"
+                }
+                .into();
+                let feasible = c.feasible;
+                chosen = (sol, k, k, r, c);
+                if feasible {
+                    break;
                 }
             }
         }
@@ -552,8 +626,12 @@ use sampling::state;
 pub use sampling::{check_intervals, sample_uniform};
 mod summary;
 pub use summary::{PlanSummary, PlanSummaryError, RetimeSummary};
+mod rms_cap;
+pub(crate) use rms_cap::fastest_capped;
 mod rms_dp;
+#[cfg(test)]
+mod rms_tests;
 mod smooth;
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 mod thermal;

@@ -58,6 +58,24 @@ pub struct TimeOptimalOptions {
     pub mixed_levels: usize,
     /// Mixed cost: grid intervals of that dynamic programme.
     pub mixed_grid: usize,
+    /// Time cost: how the swarm prices a candidate path whose time-optimal timing breaks
+    /// the actuators' RMS rating (`retime/rms_cap.rs`).
+    pub swarm_rms: SwarmRms,
+    /// Levels of `ṡ²` per grid point of the final re-timing's RMS dynamic programme
+    /// (`retime/rms_dp.rs`); 0 = its default rule.
+    pub rms_levels: usize,
+}
+
+/// How the swarm prices the RMS (thermal) rating under the time cost.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SwarmRms {
+    /// The pure time-optimal `T*`, with the RMS excess of that timing as a penalty.
+    #[default]
+    Penalty,
+    /// The fastest member of the force-capped family that meets the rating
+    /// (`retime/rms_cap.rs`): the path's RMS-limited time within that family.
+    ForceCap,
 }
 
 /// Default `mixed_levels`: 600 levels of `ṡ²`, so that one step between neighbours at
@@ -75,6 +93,8 @@ impl Default for TimeOptimalOptions {
             smooth: None,
             mixed_levels: DEFAULT_MIXED_LEVELS,
             mixed_grid: DEFAULT_MIXED_GRID,
+            swarm_rms: SwarmRms::default(),
+            rms_levels: 0,
         }
     }
 }
@@ -143,6 +163,15 @@ pub(crate) fn validate(task: &Task) -> Result<(), TaskError> {
         return Err(invalid(
             "timing.time-optimal.mixed_levels",
             format!("must be 0 (off) or in [2, 2000], got {}", o.mixed_levels),
+        ));
+    }
+    if o.rms_levels == 1 || o.rms_levels > 20_000 {
+        return Err(invalid(
+            "timing.time-optimal.rms_levels",
+            format!(
+                "must be 0 (the default rule) or in [2, 20000], got {}",
+                o.rms_levels
+            ),
         ));
     }
     if let Some(w) = o.smooth {
@@ -284,23 +313,36 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     // The tightening of the in-swarm node checks applies to the timing's limits too.
     let solution = retime::timing_problem_with(problem, &grid, &points, |j| margins[j])
         .ok()
-        .and_then(|tp| topp::solve(&tp, &topp::Options::default()).ok());
-    let Some(sol) = solution else {
+        .and_then(|tp| Some((topp::solve(&tp, &topp::Options::default()).ok()?, tp)));
+    let Some((sol, tp)) = solution else {
         // No timing: priced like a force violation by the static excess (graded), and
         // never below a sign flip's penalty, so a timeable path always wins.
         v.f_max += 1;
         let p = penalty(style, w[4], static_excess.max(0.0), lim.f_max, &mut 0);
         return failed(pen + SIGN_FLIP_NODE_PENALTY + p, v);
     };
-    let t_star = sol.total_time;
     let (mu, lambda) = match task.cost {
         CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
         _ => (1.0, 1.0),
     };
-    let kappa = match task.cost {
-        CostSpec::Mixed { .. } => (problem.travel_time(decision) / t_star).max(1.0),
-        _ => 1.0,
+    let (sol, kappa) = match task.cost {
+        CostSpec::Mixed { .. } => {
+            let kappa = (problem.travel_time(decision) / sol.total_time).max(1.0);
+            (sol, kappa)
+        }
+        // The path's RMS-limited time within the force-capped family, where the optimum
+        // breaks the rating (the thermal penalty below then sees a timing that meets it).
+        _ if o.swarm_rms == SwarmRms::ForceCap => {
+            match retime::fastest_capped(problem.robot(), &tp, &sol, &points, m) {
+                // A hair slower than the exact slow-down, so that rounding leaves the
+                // RMS at or below the rating rather than 1e-16 above it (a penalty).
+                Some(c) => (c.solution, c.slowdown * (1.0 + 1e-9)),
+                None => (sol, 1.0),
+            }
+        }
+        _ => (sol, 1.0),
     };
+    let t_star = sol.total_time;
     let (force, act, lit, max_f) = integrals(&sol, &points, kappa);
     // Slowing moves the forces towards the static ones, which may exceed f_max where the
     // optimal timing needed its dynamic forces to stay within it: price that at the nodes.

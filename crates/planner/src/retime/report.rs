@@ -56,7 +56,8 @@ pub struct TimingReport {
 /// (`summary.json` `timing.thermal`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ThermalReport {
-    /// The kept timing: `uniform slow-down` or `rms-constrained dynamic programming`.
+    /// The kept timing: `uniform slow-down`, `force cap` or `rms-constrained dynamic
+    /// programming`.
     pub method: String,
     /// Travel time of the time-optimal timing slowed uniformly to meet the rating, s
     /// (`None`: no uniform slow-down meets it).
@@ -77,6 +78,15 @@ pub struct ThermalReport {
     pub dp_levels: usize,
     /// Wall time of the DP and its bisection, s.
     pub dp_time_s: f64,
+    /// Travel time of the fastest force-capped optimum that meets the rating (after its
+    /// slow-down), s (`None`: no member meets it).
+    pub t_f_force_cap: Option<f64>,
+    /// Its force cap `α` (fraction of the capped legs' force limits).
+    pub force_cap_beta: Option<f64>,
+    /// Whether it passed the dense check (`None`: not sampled).
+    pub force_cap_feasible: Option<bool>,
+    /// TOPP-RA solves of the force cap's bisection.
+    pub force_cap_solves: usize,
 }
 
 /// One timing of the final path compared under the mixed cost.

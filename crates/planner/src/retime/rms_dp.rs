@@ -19,15 +19,17 @@ use super::{PathPoint, thermal};
 use crate::Problem;
 use crate::timing::mixed;
 
-/// Levels of `ṡ²` per grid point of the RMS DP, per grid interval (at least 200): a step
-/// between neighbouring levels `δx = top/K` at neighbouring points is an `s̈` of
-/// `δx/(2Δs) ∝ N/K`, so on a fine grid few levels quantise `s̈` coarsely and the DP loses
-/// far more than half a level step. Keeping `K ∝ N` keeps that quantisation fixed.
-/// Measured on the shipped `time` plan's path (seed 1, 1000 intervals, `stewart retime`):
-/// 200 levels 4.183 s, 400 3.718 s, 800 3.546 s, 1600 3.489 s (each step about a third
-/// of the one before, so the limit is near 3.46 s); 1.6 per interval is the last of those,
-/// at 21 s of DP in a debug-profile binary on the loaded machine.
-pub(crate) const RMS_DP_LEVELS_PER_INTERVAL: f64 = 1.6;
+/// Levels of `ṡ²` per grid point of the RMS DP's coarse stage, per grid interval (at
+/// least 200): a step between neighbouring levels `δx = top/K` at neighbouring points is
+/// an `s̈` of `δx/(2Δs) ∝ N/K`, so on a fine grid few levels quantise `s̈` coarsely and
+/// a single full-range DP loses far more than half a level step. Measured on the
+/// uniform-clock `time` plan's path (seed 1, 1000 intervals, `stewart retime`, release,
+/// loaded machine): one full-range DP at 200/400/800/1600 levels gave
+/// 4.183/3.718/3.546/3.489 s (1600: 17–27 s); the coarse-to-fine DP from 400 levels
+/// (0.4 per interval) with the bands below gives 3.457 s in 6.2 s, from 800 levels
+/// 3.449 s in 11.6 s, from 200 levels 3.468 s in 3.0 s; with 96 levels per band
+/// 3.440 s in 13.8 s.
+pub(crate) const RMS_DP_LEVELS_PER_INTERVAL: f64 = 0.4;
 
 /// The levels of the RMS DP on a grid of `intervals`.
 pub(crate) fn rms_dp_levels(intervals: usize) -> usize {
@@ -93,10 +95,25 @@ fn worst_ratio(points: &[PathPoint], sol: &topp::Solution, rating: &[f64; 6]) ->
         .fold(0.0, f64::max)
 }
 
+/// Levels of `ṡ²` per band of a refinement stage (see [`fastest_within_rms`]).
+pub(crate) const BAND_LEVELS: usize = 64;
+/// Refinement stages after the coarse solve; stage `r` spans `±BAND_HALF_WIDTH / 2^r`
+/// coarse level steps around the fastest timing so far, so its level step is
+/// `2·BAND_HALF_WIDTH / (2^r · BAND_LEVELS)` coarse steps.
+pub(crate) const REFINEMENTS: usize = 8;
+/// Half-width of the first band, in coarse level steps.
+pub(crate) const BAND_HALF_WIDTH: f64 = 64.0;
+
 /// The fastest RMS-limited timing of the path points on `tp`'s grid found by the
 /// Lagrangian DP (see the module doc), from the time-optimal timing `fastest` (whose
-/// controllable sets bound the levels). `None` without actuator data, when the time
-/// optimum already meets every rating, or when the DP finds no timing.
+/// controllable sets bound the levels), coarse to fine: first `levels` equal levels of
+/// `ṡ²` per grid point from 0 to the point's top, then `refinements` ([`REFINEMENTS`]) stages of
+/// [`BAND_LEVELS`] levels in a band around the fastest timing so far (its own `ṡ²`
+/// included, so each stage's family holds it), each band half as wide as the one
+/// before; every stage bisects `ν` afresh and the fastest timing of all stages that
+/// meets the rating is kept, so refining never makes it slower. `None` without actuator
+/// data, when the time optimum already meets every rating, or when the DP finds no
+/// timing.
 pub(crate) fn fastest_within_rms(
     problem: &Problem,
     tp: &topp::Problem,
@@ -104,6 +121,7 @@ pub(crate) fn fastest_within_rms(
     points: &[PathPoint],
     margin: f64,
     levels: usize,
+    refinements: usize,
 ) -> Option<RmsTiming> {
     let acts = problem.robot().actuators()?;
     let rating: [f64; 6] = std::array::from_fn(|i| acts[i].continuous_force * (1.0 - margin));
@@ -114,14 +132,65 @@ pub(crate) fn fastest_within_rms(
     if over.is_empty() {
         return None;
     }
-    let xs = mixed::levels(tp, fastest, levels, &[]);
+    let coarse = mixed::levels(tp, fastest, levels, &[]);
+    let (mut best, dual) = bisect(problem, tp, points, margin, &rating, &over, &coarse);
+    let mut solves = best.as_ref().map_or(0, |b| b.solves);
+    let n = coarse.len() - 1;
+    for r in 0..refinements {
+        let Some(b) = &best else { break };
+        let w = BAND_HALF_WIDTH / f64::powi(2.0, r as i32);
+        let xs: Vec<Vec<f64>> = (0..=n)
+            .map(|j| {
+                if j == 0 || j == n {
+                    return coarse[j].clone();
+                }
+                let top = coarse[j].last().copied().unwrap_or(0.0);
+                let step = top / (coarse[j].len().max(2) - 1) as f64;
+                let x = b.solution.x[j];
+                let (lo, hi) = ((x - w * step).max(0.0), (x + w * step).min(top));
+                let mut v: Vec<f64> = (0..BAND_LEVELS)
+                    .map(|k| lo + (hi - lo) * k as f64 / (BAND_LEVELS - 1) as f64)
+                    .collect();
+                v.push(x);
+                v.sort_by(f64::total_cmp);
+                v.dedup();
+                v
+            })
+            .collect();
+        let (stage, _) = bisect(problem, tp, points, margin, &rating, &over, &xs);
+        solves += stage.as_ref().map_or(0, |s| s.solves);
+        if let Some(s) = stage {
+            if s.solution.total_time * s.slowdown < b.solution.total_time * b.slowdown {
+                best = Some(s);
+            }
+        }
+    }
+    best.map(|b| RmsTiming {
+        solves,
+        dual_bound: dual,
+        ..b
+    })
+}
+
+/// One DP family `xs`: bisect `ν` (see the module doc) and return the fastest timing
+/// that meets the rating (with its own solve count) and the largest DP cost seen (the
+/// family's dual bound).
+fn bisect(
+    problem: &Problem,
+    tp: &topp::Problem,
+    points: &[PathPoint],
+    margin: f64,
+    rating: &[f64; 6],
+    over: &[usize],
+    xs: &[Vec<f64>],
+) -> (Option<RmsTiming>, f64) {
     let inv: [f64; 6] = std::array::from_fn(|i| 1.0 / (rating[i] * rating[i]));
     let dual = std::cell::Cell::new(0.0f64);
     let solve = |nu: f64| -> Option<topp::Solution> {
-        let (x, cost) = mixed::dp(tp, &xs, |j, xa, xb, u, dt| {
+        let (x, cost) = mixed::dp(tp, xs, |j, xa, xb, u, dt| {
             let (p, r) = (&points[j], &points[j + 1]);
             let mut pen = 0.0;
-            for &i in &over {
+            for &i in over {
                 let fa = p.a[i] * u + p.b[i] * xa + p.at_rest.forces[i];
                 let fb = r.a[i] * u + r.b[i] * xb + r.at_rest.forces[i];
                 pen += (0.5 * (fa * fa + fb * fb) * inv[i] - 1.0) * dt;
@@ -141,7 +210,7 @@ pub(crate) fn fastest_within_rms(
         let k = thermal::thermal_slowdown(problem.robot(), &sol, points, 1.0, margin)?;
         // thermal_slowdown returns 1 both when the timing meets the ratings and when no
         // slow-down can: tell them apart.
-        if k == 1.0 && worst_ratio(points, &sol, &rating) > 1.0 {
+        if k == 1.0 && worst_ratio(points, &sol, rating) > 1.0 {
             return None;
         }
         let t = sol.total_time * k;
@@ -160,16 +229,18 @@ pub(crate) fn fastest_within_rms(
         Some(())
     };
     let (mut lo, mut hi) = (0.0, nu_top);
-    let top = solve(nu_top)?;
+    let Some(top) = solve(nu_top) else {
+        return (None, dual.get());
+    };
     solves += 1;
-    let top_ok = worst_ratio(points, &top, &rating) <= 1.0;
+    let top_ok = worst_ratio(points, &top, rating) <= 1.0;
     keep(top, nu_top, &mut best);
     if top_ok {
         for _ in 0..BISECTIONS {
             let nu = 0.5 * (lo + hi);
             let Some(sol) = solve(nu) else { break };
             solves += 1;
-            if worst_ratio(points, &sol, &rating) <= 1.0 {
+            if worst_ratio(points, &sol, rating) <= 1.0 {
                 hi = nu;
             } else {
                 lo = nu;
@@ -177,9 +248,5 @@ pub(crate) fn fastest_within_rms(
             keep(sol, nu, &mut best);
         }
     }
-    best.map(|b| RmsTiming {
-        solves,
-        dual_bound: dual.get(),
-        ..b
-    })
+    (best.map(|b| RmsTiming { solves, ..b }), dual.get())
 }

@@ -380,7 +380,7 @@ fn a_timing_above_the_rms_rating_is_slowed_just_enough_to_meet_it() {
 /// The fixture path on the exact machine (`chapter.json`) with its actuators rated at
 /// `factor` times the worst leg RMS force of the path's time-optimal timing; returns the
 /// rated problem, the decision, the time-optimal `t_f` and the rating.
-fn rated_at(factor: f64, options: &RetimeOptions) -> (Problem, Vec<f64>, f64, f64) {
+pub(crate) fn rated_at(factor: f64, options: &RetimeOptions) -> (Problem, Vec<f64>, f64, f64) {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data");
     let mut task = Task::from_file(root.join("tasks/time.json")).unwrap();
     task.robot = root.join("robots/chapter.json");
@@ -412,7 +412,7 @@ fn rated_at(factor: f64, options: &RetimeOptions) -> (Problem, Vec<f64>, f64, f6
     (Problem::new(task, robot).unwrap(), decision, t_opt, rating)
 }
 
-fn small_options() -> RetimeOptions {
+pub(crate) fn small_options() -> RetimeOptions {
     RetimeOptions {
         grid: 200,
         rate_hz: 2000.0,
@@ -429,12 +429,19 @@ fn the_rms_dp_meets_a_binding_rating_and_beats_the_uniform_slow_down() {
     let r = retime(&problem, &decision, &options).unwrap();
     let th = r.thermal.as_ref().expect("the rating binds");
     let t_dp = th.t_f_dp.expect("the DP found a timing");
+    let t_cap = th.t_f_force_cap.expect("a force-capped timing meets 0.97");
     // The DP's family holds timings that are not uniform slow-downs: strictly faster.
     let t_slow = th.t_f_slowdown.expect("a uniform slow-down meets 0.97");
     assert!(t_dp < t_slow, "{t_dp} vs {t_slow}");
-    assert_eq!(th.method, "rms-constrained dynamic programming");
+    // The faster of the DP and the force-capped family is kept (both pass the check).
+    let (method, t_kept) = if t_dp <= t_cap {
+        ("rms-constrained dynamic programming", t_dp)
+    } else {
+        ("force cap", t_cap)
+    };
+    assert_eq!(th.method, method);
     let t = r.rows.last().unwrap().row.t;
-    assert!((t - t_dp).abs() < 1e-9, "{t} vs {t_dp}");
+    assert!((t - t_kept).abs() < 1e-9, "{t} vs {t_kept}");
     // Met on the dense rows: the grid's trapezoid and the rows' differ by far less than
     // the 0.1 % margin the DP's rating is tightened by.
     let a = r.check.actuator.as_ref().unwrap();
@@ -448,7 +455,12 @@ fn the_rms_dp_meets_a_binding_rating_and_beats_the_uniform_slow_down() {
         "{:?}",
         r.check.violations
     );
-    assert_eq!(th.dp_feasible, Some(r.check.feasible));
+    let kept_feasible = if t_dp <= t_cap {
+        th.dp_feasible
+    } else {
+        th.force_cap_feasible
+    };
+    assert_eq!(kept_feasible, Some(r.check.feasible));
 }
 
 #[test]

@@ -25,14 +25,32 @@ pub(crate) fn finish(
         slowdown: 1.0,
         smooth: o.smooth,
     };
-    let probe = retime::retime(problem, decision, &options)?;
+    // The probe leaves out the RMS DP (seconds on a fine grid): its force-capped timing
+    // sets the rate, so where the DP then wins the rows number a little fewer.
+    let probe = retime::retime_with(
+        problem,
+        decision,
+        &options,
+        retime::RmsStage {
+            dp: false,
+            levels: None,
+        },
+    )?;
     let t_star = probe.solution.total_time * probe.slowdown;
     // The mixed cost's timing: the requested travel time, raised to the optimum.
     if let CostSpec::Mixed { .. } = problem.task().cost {
         options.slowdown = (problem.travel_time(decision) / t_star).max(1.0);
     }
     options.rate_hz = (samples - 1) as f64 / (t_star * options.slowdown);
-    let r = retime::retime(problem, decision, &options)?;
+    let r = retime::retime_with(
+        problem,
+        decision,
+        &options,
+        retime::RmsStage {
+            dp: true,
+            levels: (o.rms_levels > 0).then_some(o.rms_levels),
+        },
+    )?;
     // "Before": the swarm's own estimate (coarse grid, node margin).
     let report = r.report(&options, problem.evaluate(decision).travel_time);
     Ok((r, report))

@@ -69,6 +69,7 @@ fn timing_option_parses_and_rejects_what_it_cannot_mean() {
             smooth: Some(0.05),
             mixed_levels: 5,
             mixed_grid: 11,
+            ..Default::default()
         }))
         .unwrap(),
     )
@@ -81,6 +82,7 @@ fn timing_option_parses_and_rejects_what_it_cannot_mean() {
             smooth: Some(0.05),
             mixed_levels: 5,
             mixed_grid: 11,
+            ..Default::default()
         })
     );
     let e = serde_json::from_str::<Task>(&task_json(r#", "timing": "fast""#)).unwrap_err();
@@ -371,4 +373,47 @@ fn the_mixed_final_timing_is_never_worse_on_the_dense_check_than_the_uniform_clo
     // The programme's grid cost is below the uniform clock's by construction; on the
     // dense rows (20x finer in time) it must still be, by more than the grid's error.
     assert!(dp < cost_u, "{dp} vs {cost_u}");
+}
+
+#[test]
+fn the_rms_aware_price_meets_the_rating_and_is_never_below_the_pure_optimum() {
+    // The exact machine rated at 97 % of the RMS force the fixture path's time optimum
+    // needs (so a timing meeting it exists: retime's tests slow that optimum to it).
+    let (_, _, _, rating) =
+        crate::retime::tests::rated_at(0.97, &crate::retime::tests::small_options());
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data");
+    let mut spec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("robots/chapter.json")).unwrap())
+            .unwrap();
+    spec["actuator"]["continuous_force"] = serde_json::json!(rating);
+    let on = |mode: &str| {
+        let task: Task = serde_json::from_str(&task_json_on(
+            "chapter.json",
+            &format!(
+                r#", "cost": "time", "timing": {{"time-optimal": {{"swarm_rms": "{mode}"}}}}"#
+            ),
+        ))
+        .unwrap();
+        let robot = dynamics::Robot::from_json_str(&spec.to_string()).unwrap();
+        Problem::new(task, robot).unwrap()
+    };
+    let (pen, cap) = (on("penalty"), on("force-cap"));
+    let TimingSpec::TimeOptimal(o_cap) = cap.task().timing else {
+        unreachable!()
+    };
+    assert_eq!(o_cap.swarm_rms, SwarmRms::ForceCap);
+    let d = time_plan_path(4.0);
+    let e_pen = pen.evaluate(&d);
+    let e_cap = cap.evaluate(&d);
+    assert!(e_pen.violations.thermal > 0, "{:?}", e_pen.violations);
+    assert_eq!(e_cap.violations.thermal, 0, "{:?}", e_cap.violations);
+    // The family holds no timing faster than the optimum; it must also cost less than
+    // the optimum with its RMS excess priced as a violation.
+    assert!(e_cap.travel_time >= e_pen.travel_time);
+    assert!(e_cap.pseudo_cost < e_pen.pseudo_cost);
+    // The same price whatever the evaluation order (no state between evaluations).
+    assert_eq!(
+        cap.evaluate(&d).pseudo_cost.to_bits(),
+        e_cap.pseudo_cost.to_bits()
+    );
 }
