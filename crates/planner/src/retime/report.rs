@@ -69,12 +69,15 @@ pub struct ThermalReport {
     pub dp_feasible: Option<bool>,
     /// The kept DP timing's multiplier `ν`.
     pub multiplier: Option<f64>,
-    /// The Lagrangian dual bound of the DP, s: no timing of its family (up to its levels
-    /// of `ṡ²`) that meets the RMS rating is faster (weak duality).
+    /// The Lagrangian dual bound of the DP's coarse stage, s: no timing of that stage's
+    /// family (its full-range levels of `ṡ²`) that meets the RMS rating is faster (weak
+    /// duality). The refinement bands hold timings outside that family, so the kept DP
+    /// timing may be faster than this.
     pub dual_bound: Option<f64>,
     /// DP solves of the multiplier's bisection.
     pub dp_solves: usize,
-    /// Levels of `ṡ²` per grid point of the DP.
+    /// Levels of `ṡ²` per grid point of the DP's coarse stage (each refinement band has
+    /// 64 more around the fastest timing so far).
     pub dp_levels: usize,
     /// Wall time of the DP and its bisection, s.
     pub dp_time_s: f64,

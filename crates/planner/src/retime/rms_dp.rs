@@ -12,8 +12,16 @@
 //! buy slow, low-force steps for their own sake). `ν` is bisected until the worst leg's
 //! RMS meets its rating; every DP timing on the way is made to meet it exactly by the
 //! uniform slow-down of `thermal.rs` (at most a hair once `ν` is right) and the fastest
-//! is kept. The caller compares it with the time-optimal timing slowed uniformly and
-//! keeps the faster one that passes the dense check.
+//! is kept.
+//!
+//! Coarse to fine: a single DP over equal levels quantises `s̈` (a level step at
+//! neighbouring points is an `s̈` step of `δx/(2Δs)`), and its cost grows with the square
+//! of the levels. So a coarse full-range stage is followed by stages over a narrow band
+//! of levels around the fastest timing so far (that timing's own `ṡ²` included, so each
+//! band's family holds it), each band half as wide as the one before, `ν` bisected
+//! afresh in each. The caller compares the result with the time-optimal timing slowed
+//! uniformly and with the force-capped family (`rms_cap.rs`), and keeps the fastest
+//! that passes the dense check.
 
 use super::{PathPoint, thermal};
 use crate::Problem;
@@ -23,12 +31,12 @@ use crate::timing::mixed;
 /// least 200): a step between neighbouring levels `δx = top/K` at neighbouring points is
 /// an `s̈` of `δx/(2Δs) ∝ N/K`, so on a fine grid few levels quantise `s̈` coarsely and
 /// a single full-range DP loses far more than half a level step. Measured on the
-/// uniform-clock `time` plan's path (seed 1, 1000 intervals, `stewart retime`, release,
-/// loaded machine): one full-range DP at 200/400/800/1600 levels gave
-/// 4.183/3.718/3.546/3.489 s (1600: 17–27 s); the coarse-to-fine DP from 400 levels
-/// (0.4 per interval) with the bands below gives 3.457 s in 6.2 s, from 800 levels
-/// 3.449 s in 11.6 s, from 200 levels 3.468 s in 3.0 s; with 96 levels per band
-/// 3.440 s in 13.8 s.
+/// uniform-clock `time` plan's path (seed 1, `t_f` 4.482 s, 1000 intervals, `stewart
+/// retime`, release, machine loaded by other builds): one full-range DP at 401/802/1604
+/// levels gave 3.683/3.531/3.485 s (2.8/10.2/33.1 s of DP); coarse to fine from 401
+/// levels (0.4 per interval) with the bands below 3.457 s in 6.2 s, from 802 levels
+/// 3.449 s in 11.6 s, from 200 levels 3.468 s in 3.0 s; with 96 levels per band 3.440 s
+/// in 13.8 s.
 pub(crate) const RMS_DP_LEVELS_PER_INTERVAL: f64 = 0.4;
 
 /// The levels of the RMS DP on a grid of `intervals`.
