@@ -67,7 +67,7 @@ pub struct TimeOptimalOptions {
 }
 
 /// How the swarm prices the RMS (thermal) rating under the time cost.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SwarmRms {
     /// The pure time-optimal `T*`, with the RMS excess of that timing as a penalty.
@@ -84,6 +84,19 @@ pub enum SwarmRms {
 pub(crate) const DEFAULT_MIXED_LEVELS: usize = 600;
 /// Default `mixed_grid`: 200 intervals.
 pub(crate) const DEFAULT_MIXED_GRID: usize = 200;
+
+impl<'de> Deserialize<'de> for SwarmRms {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        match String::deserialize(d)?.as_str() {
+            "penalty" => Ok(SwarmRms::Penalty),
+            "force-cap" => Ok(SwarmRms::ForceCap),
+            other => Err(D::Error::custom(format!(
+                "swarm_rms: expected \"penalty\" or \"force-cap\", got \"{other}\""
+            ))),
+        }
+    }
+}
 
 impl Default for TimeOptimalOptions {
     fn default() -> Self {

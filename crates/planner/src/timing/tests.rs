@@ -103,6 +103,19 @@ fn timing_option_parses_and_rejects_what_it_cannot_mean() {
             .to_string()
             .contains("timing.time-optimal.grid")
     );
+    // The RMS keys: a bad level count and an unknown pricing name each name their key.
+    let t: Task = serde_json::from_str(&task_json(
+        r#", "cost": "time", "timing": {"time-optimal": {"rms_levels": 1}}"#,
+    ))
+    .unwrap();
+    let e = t.validate().unwrap_err().to_string();
+    assert!(e.contains("timing.time-optimal.rms_levels"), "{e}");
+    let e = serde_json::from_str::<Task>(&task_json(
+        r#", "cost": "time", "timing": {"time-optimal": {"swarm_rms": "dp"}}"#,
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("swarm_rms") && e.contains("force-cap"), "{e}");
 }
 
 #[test]
