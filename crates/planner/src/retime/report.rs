@@ -56,7 +56,8 @@ pub struct TimingReport {
 /// (`summary.json` `timing.thermal`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ThermalReport {
-    /// The kept timing: `uniform slow-down` or `rms-constrained dynamic programming`.
+    /// The kept timing: `uniform slow-down`, `force cap` or `rms-constrained dynamic
+    /// programming`.
     pub method: String,
     /// Travel time of the time-optimal timing slowed uniformly to meet the rating, s
     /// (`None`: no uniform slow-down meets it).
@@ -68,15 +69,27 @@ pub struct ThermalReport {
     pub dp_feasible: Option<bool>,
     /// The kept DP timing's multiplier `ν`.
     pub multiplier: Option<f64>,
-    /// The Lagrangian dual bound of the DP, s: no timing of its family (up to its levels
-    /// of `ṡ²`) that meets the RMS rating is faster (weak duality).
+    /// The Lagrangian dual bound of the DP's coarse stage, s: no timing of that stage's
+    /// family (its full-range levels of `ṡ²`) that meets the RMS rating is faster (weak
+    /// duality). The refinement bands hold timings outside that family, so the kept DP
+    /// timing may be faster than this.
     pub dual_bound: Option<f64>,
     /// DP solves of the multiplier's bisection.
     pub dp_solves: usize,
-    /// Levels of `ṡ²` per grid point of the DP.
+    /// Levels of `ṡ²` per grid point of the DP's coarse stage (each refinement band has
+    /// 64 more around the fastest timing so far).
     pub dp_levels: usize,
     /// Wall time of the DP and its bisection, s.
     pub dp_time_s: f64,
+    /// Travel time of the fastest force-capped optimum that meets the rating (after its
+    /// slow-down), s (`None`: no member meets it).
+    pub t_f_force_cap: Option<f64>,
+    /// Its force cap `α` (fraction of the capped legs' force limits).
+    pub force_cap_beta: Option<f64>,
+    /// Whether it passed the dense check (`None`: not sampled).
+    pub force_cap_feasible: Option<bool>,
+    /// TOPP-RA solves of the force cap's bisection.
+    pub force_cap_solves: usize,
 }
 
 /// One timing of the final path compared under the mixed cost.
