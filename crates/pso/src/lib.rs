@@ -95,7 +95,8 @@ pub use bounds::{BoundHandling, Bounds};
 pub use error::PsoError;
 pub use objective::{Objective, TryFn};
 pub use observe::{
-    Control, ControlFn, HistoryEntry, IterationInfo, NoObserver, Observer, PsoResult, StopReason,
+    Control, ControlFn, HistoryEntry, IterationInfo, NoObserver, Observer, PersonalBest, PsoResult,
+    StopReason,
 };
 pub use settings::{
     InitialVelocity, RandomDistribution, SPSO2011_ACCELERATION, SPSO2011_INERTIA, Settings, Stall,

@@ -105,6 +105,15 @@ pub enum StopReason {
     Observer,
 }
 
+/// A particle's best position and its cost ([`PsoResult::personal_bests`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PersonalBest {
+    /// The best position the particle visited (inside the bounds).
+    pub position: Vec<f64>,
+    /// Its cost (`+∞` for a non-finite one, never NaN).
+    pub cost: f64,
+}
+
 /// Outcome of a run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PsoResult {
@@ -120,6 +129,10 @@ pub struct PsoResult {
     pub stop_reason: StopReason,
     /// Per-iteration history, starting with the initial swarm, if requested.
     pub history: Option<Vec<HistoryEntry>>,
+    /// Every particle's best position and its cost at the end of the run, in particle
+    /// order (the global best is one of them), e.g. to refine several distinct optima
+    /// rather than the best one only.
+    pub personal_bests: Vec<PersonalBest>,
     /// Wall time of the run.
     pub elapsed: Duration,
 }

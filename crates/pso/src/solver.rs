@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use crate::{
     Bounds, Control, HistoryEntry, InitialVelocity, IterationInfo, NoObserver, Objective, Observer,
-    PsoError, PsoResult, Settings, StopReason, Topology, Variant, VelocityClamp,
+    PersonalBest, PsoError, PsoResult, Settings, StopReason, Topology, Variant, VelocityClamp,
 };
 
 mod moves;
@@ -393,6 +393,14 @@ impl<'a, B: Observer> Solver<'a, B> {
             evaluations,
             stop_reason,
             history,
+            personal_bests: pbest
+                .chunks_exact(d)
+                .zip(&pcost)
+                .map(|(position, &cost)| PersonalBest {
+                    position: position.to_vec(),
+                    cost,
+                })
+                .collect(),
             elapsed: start.elapsed(),
         })
     }

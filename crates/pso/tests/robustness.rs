@@ -173,3 +173,45 @@ proptest! {
         assert_all_inside(&s, &bounds);
     }
 }
+
+/// The personal bests are each particle's best visited point: one per particle, inside the
+/// box, costing what the objective says, none below the global best, which is one of them;
+/// with an evaluation budget that ends in a partial iteration as well.
+#[test]
+fn personal_bests_are_each_particles_best() {
+    use pso::{Bounds, Settings, Solver};
+    let rastrigin = |x: &[f64]| {
+        10.0 * x.len() as f64
+            + x.iter()
+                .map(|v| v * v - 10.0 * (2.0 * std::f64::consts::PI * v).cos())
+                .sum::<f64>()
+    };
+    let bounds = Bounds::uniform(4, -5.12, 5.12).unwrap();
+    for max_evaluations in [None, Some(40 * 7 + 13)] {
+        let s = Settings {
+            max_iterations: 30,
+            max_evaluations,
+            seed: 5,
+            ..Settings::default()
+        };
+        let r = Solver::new(&s, &bounds).run_sequential(&rastrigin).unwrap();
+        assert_eq!(r.personal_bests.len(), s.particles);
+        for p in &r.personal_bests {
+            assert!(bounds.contains(&p.position));
+            // Bit for bit: the cost is the objective's value at the stored position.
+            assert_eq!(p.cost, rastrigin(&p.position));
+            assert!(p.cost >= r.best_cost);
+        }
+        assert!(
+            r.personal_bests
+                .iter()
+                .any(|p| p.position == r.best_position && p.cost == r.best_cost)
+        );
+        // The run moved particles: not every personal best is the same point.
+        assert!(
+            r.personal_bests
+                .iter()
+                .any(|p| p.position != r.best_position)
+        );
+    }
+}
