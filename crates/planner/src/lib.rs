@@ -15,6 +15,7 @@
 
 mod actuation;
 mod atomic;
+mod basins;
 mod check;
 mod constraints;
 mod machine;
@@ -42,7 +43,7 @@ pub use problem::{
     Evaluation, ON_BOUND_FRACTION, Problem, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY,
     ViolationCounts,
 };
-pub use refine::{RefineReport, RefineSpec, default_refine};
+pub use refine::{BasinReport, RefineReport, RefineSpec, default_refine};
 pub use rounds::{
     LOCAL_BOX_FRACTION, REOPT_ITERATIONS, REOPT_PARTICLES, RoundsOutcome, RoundsReport,
     constraint_rounds, reoptimise,
@@ -52,10 +53,11 @@ pub use sanity::{
     WORK_LIMIT_EVALUATIONS,
 };
 pub use task::{
-    CostSpec, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
+    CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
     DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_STALL,
-    EnergyDefinition, LengthMeasure, Limits, MAX_CONSTRAINT_ROUNDS, Orientation, PenaltySpec,
-    PenaltyStyle, Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
+    EnergyDefinition, LengthMeasure, Limits, MAX_BASINS, MAX_CONSTRAINT_ROUNDS, Orientation,
+    PenaltySpec, PenaltyStyle, Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec,
+    default_optimizer,
 };
 pub use timing::{TimeOptimalOptions, TimingSpec};
 pub use workspace::{ANGLE_GRID, POSITION_GRID};

@@ -245,7 +245,8 @@ struct GlobalOutcome {
 /// iterations of the budget `particles × (1 + max_iterations)`, another swarm from the
 /// same guess with seed [`restart_seed`] and what is left; then the local refinement
 /// (refine.rs, a small-step CMA-ES) from the best swarm's best, which is never worse
-/// than it.
+/// than it, and under `search.basins` > 1 from its other distinct personal bests too
+/// (basins.rs), the best refined point kept.
 fn global_stage<B: pso::Observer>(
     problem: &Problem,
     settings: &pso::Settings,
@@ -302,12 +303,12 @@ fn global_stage<B: pso::Observer>(
             }
         }
     }
-    let best = best_extra
-        .as_ref()
-        .map_or(&swarm.best_position, |b| &b.best_position);
-    let (refined, refine) = match crate::refine::refine(problem, best)? {
+    let best = best_extra.as_ref().unwrap_or(&swarm);
+    let basins =
+        crate::basins::distinct_starts(best, problem.bounds(), problem.task().search.basins);
+    let (refined, refine) = match crate::refine::refine(problem, &basins)? {
         Some((x, report)) => (x, Some(report)),
-        None => (best.clone(), None),
+        None => (best.best_position.clone(), None),
     };
     Ok(GlobalOutcome {
         swarm,

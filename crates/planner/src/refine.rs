@@ -97,25 +97,47 @@ pub(crate) fn budget(task: &Task) -> f64 {
 /// What the refinement did, for `summary.json` (`"refine"`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RefineReport {
-    /// Objective evaluations (the start's included).
+    /// Objective evaluations (the starts' included; of every basin's run with
+    /// `search.basins` > 1).
     pub evaluations: u64,
-    /// CMA-ES generations.
+    /// CMA-ES generations (of every basin's run).
     pub generations: usize,
     /// Pseudo-cost of the swarm's best point.
     pub cost_before: f64,
     /// Pseudo-cost after refinement (`≤ cost_before`).
     pub cost_after: f64,
-    /// Which rule stopped the run.
+    /// Which rule stopped the run (the chosen basin's).
     pub stop_reason: cmaes::StopReason,
     /// The refined point failed the dense check where the swarm's passed it, so the
     /// swarm's point was kept (`cost_after = cost_before`).
     pub rejected_infeasible: bool,
+    /// Index in [`RefineReport::basins`] of the refined point kept (absent with one
+    /// basin).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub basin: Option<usize>,
+    /// Every refined basin in order, the swarm's best first (absent with one basin).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub basins: Vec<BasinReport>,
     /// Wall time of the stage, s (not deterministic).
     pub wall_time_s: f64,
 }
 
-/// Refine `start` (the swarm's best decision vector); `None` when `refine` is off. A
-/// refined point that fails the dense check is dropped for a start that passes it.
+/// One basin's refinement (`refine.basins` of the summary).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BasinReport {
+    /// Pseudo-cost of its start (a personal best of the swarm).
+    pub cost_before: f64,
+    /// Its refined pseudo-cost.
+    pub cost_after: f64,
+    /// Its evaluations.
+    pub evaluations: u64,
+}
+
+/// Refine `starts` (the swarm's best decision vector first, then the other distinct
+/// optima of `search.basins`, basins.rs) each with the CMA-ES and keep the lowest refined
+/// pseudo-cost (ties: the earlier start); `None` when `refine` is off. A refined point
+/// that fails the dense check is dropped for the swarm's best when that passes it. With
+/// one start this is the single refinement of the swarm's best.
 ///
 /// # Errors
 /// [`pso::PsoError::InvalidSetting`] (`"refine"`) if the CMA-ES rejects its settings or
@@ -123,12 +145,12 @@ pub struct RefineReport {
 /// rule out.
 pub(crate) fn refine(
     problem: &Problem,
-    start: &[f64],
+    starts: &[Vec<f64>],
 ) -> Result<Option<(Vec<f64>, RefineReport)>, pso::PsoError> {
     let RefineSpec::On(settings) = &problem.task().refine else {
         return Ok(None);
     };
-    refine_with(problem, start, settings.clone())
+    refine_with(problem, starts, settings.clone()).map(Some)
 }
 
 /// The polish after the constraint-point rounds (`search.polish` evaluations, the
@@ -151,19 +173,22 @@ pub(crate) fn polish(
     };
     refine_with(
         problem,
-        start,
+        &[start.to_vec()],
         cmaes::Settings {
             evaluations,
             ..base
         },
     )
+    .map(Some)
 }
 
+/// One CMA-ES run per start (each with the task's seed), the best refined kept, then the
+/// acceptance rule against `starts[0]`.
 fn refine_with(
     problem: &Problem,
-    start: &[f64],
+    starts: &[Vec<f64>],
     settings: cmaes::Settings,
-) -> Result<Option<(Vec<f64>, RefineReport)>, pso::PsoError> {
+) -> Result<(Vec<f64>, RefineReport), pso::PsoError> {
     let clock = Instant::now();
     let settings = cmaes::Settings {
         seed: problem.task().seed,
@@ -177,29 +202,64 @@ fn refine_with(
     let bounds = cmaes::Bounds::new(b.lower().to_vec(), b.upper().to_vec())
         .map_err(|e| fail(e.to_string()))?;
     let cost = |x: &[f64]| problem.evaluate(x).pseudo_cost;
-    let r = cmaes::Solver::new(&settings, &bounds)
-        .run(start, &cost)
-        .map_err(|e| fail(e.to_string()))?;
+    let mut runs = Vec::with_capacity(starts.len());
+    for start in starts {
+        runs.push(
+            cmaes::Solver::new(&settings, &bounds)
+                .run(start, &cost)
+                .map_err(|e| fail(e.to_string()))?,
+        );
+    }
+    let start = &starts[0];
+    let start_cost = runs[0].start_cost;
+    let basins: Vec<BasinReport> = if runs.len() > 1 {
+        runs.iter()
+            .map(|r| BasinReport {
+                cost_before: r.start_cost,
+                cost_after: r.best_cost,
+                evaluations: r.evaluations,
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let (evaluations, generations) = runs
+        .iter()
+        .fold((0, 0), |(e, g), r| (e + r.evaluations, g + r.generations));
     // Acceptance: a lower pseudo-cost can come from the room between the nodes the cost
-    // sees; never trade a plan that passes the dense check for one that does not.
-    let rejected_infeasible = r.best_cost < r.start_cost
-        && !dense_feasible(problem, &r.best_position)
-        && dense_feasible(problem, start);
+    // sees; never trade a plan that passes the dense check for one that does not. The
+    // refined points below the swarm's best are tried from the lowest (ties: the earlier
+    // basin) until one passes the dense check; if none does, the swarm's best when it
+    // passes, else the lowest refined point.
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by(|&a, &b| runs[a].best_cost.total_cmp(&runs[b].best_cost));
+    let lowest = order[0];
+    let passing = order
+        .iter()
+        .copied()
+        .take_while(|&i| runs[i].best_cost < start_cost)
+        .find(|&i| dense_feasible(problem, &runs[i].best_position));
+    let improved = runs[lowest].best_cost < start_cost;
+    let rejected_infeasible = improved && passing.is_none() && dense_feasible(problem, start);
+    let chosen = passing.unwrap_or(lowest);
+    let r = runs.swap_remove(chosen);
     let (best, cost_after) = if rejected_infeasible {
-        (start.to_vec(), r.start_cost)
+        (start.to_vec(), start_cost)
     } else {
         (r.best_position, r.best_cost)
     };
     let report = RefineReport {
-        evaluations: r.evaluations,
-        generations: r.generations,
-        cost_before: r.start_cost,
+        evaluations,
+        generations,
+        cost_before: start_cost,
         cost_after,
         stop_reason: r.stop_reason,
         rejected_infeasible,
+        basin: (!basins.is_empty()).then_some(chosen),
+        basins,
         wall_time_s: clock.elapsed().as_secs_f64(),
     };
-    Ok(Some((best, report)))
+    Ok((best, report))
 }
 
 /// The plan's dense check of `x` (the time-optimal one under that timing), as

@@ -154,7 +154,7 @@ impl SizeEstimate {
         if let Some(m) = o.max_evaluations {
             evaluations = evaluations.min(m as f64);
         }
-        evaluations += crate::refine::budget(t);
+        evaluations += crate::refine::budget(t) * t.search.basins as f64;
         let samples = t.resolution.check_samples as f64;
         let output = t.resolution.output_samples as f64;
         Self {

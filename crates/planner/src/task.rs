@@ -358,7 +358,19 @@ pub struct SearchSpec {
     /// "Multi-start".
     #[serde(skip_serializing_if = "is_zero_usize")]
     pub restarts: usize,
+    /// Distinct optima of the swarm refined at the end of the global stage: the swarm's
+    /// best and the next-best particles' personal bests that lie apart from every one
+    /// chosen before (see `basins.rs`), each refined by the CMA-ES, the best refined one
+    /// kept. 1 = the swarm's best only. Default [`DEFAULT_BASINS`]; see docs/planner.md,
+    /// "Multi-basin refinement".
+    #[serde(skip_serializing_if = "is_default_basins")]
+    pub basins: usize,
 }
+
+/// Default `search.basins` (measured in docs/planner.md, "Multi-basin refinement").
+pub const DEFAULT_BASINS: usize = 1;
+/// Largest accepted `search.basins` (each is a refinement run of its own).
+pub const MAX_BASINS: usize = 64;
 
 fn is_zero(v: &u64) -> bool {
     *v == 0
@@ -366,6 +378,10 @@ fn is_zero(v: &u64) -> bool {
 
 fn is_zero_usize(v: &usize) -> bool {
     *v == 0
+}
+
+fn is_default_basins(v: &usize) -> bool {
+    *v == DEFAULT_BASINS
 }
 
 impl Default for SearchSpec {
@@ -376,6 +392,7 @@ impl Default for SearchSpec {
             angle_margin: 0.5,
             polish: 0,
             restarts: 0,
+            basins: DEFAULT_BASINS,
         }
     }
 }

@@ -154,7 +154,7 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
         .initial_guess(off.straight_line_guess())
         .run(&off)
         .unwrap();
-    let (want, _) = crate::refine::refine(&off, &swarm.best_position)
+    let (want, _) = crate::refine::refine(&off, std::slice::from_ref(&swarm.best_position))
         .unwrap()
         .expect("refine is on");
     assert_eq!(single.refined, want, "bit for bit");
@@ -199,4 +199,77 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
         two.refined, multi.refined,
         "same refined point on 2 threads"
     );
+}
+
+#[test]
+fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter() {
+    // A small swarm (10 × 20) still spread over the box, so its personal bests are
+    // distinct; a 200-evaluation refinement per basin keeps the test fast.
+    let task = |basins: usize| {
+        problem_on(
+            "chapter-no-spin.json",
+            &format!(
+                r#", "optimizer": {{"particles": 10, "max_iterations": 20}},
+                   "refine": {{"evaluations": 200}}, "search": {{"basins": {basins}}}"#
+            ),
+        )
+    };
+    let stage = |p: &Problem, threads: usize| {
+        let mut settings = p.task().optimizer.clone();
+        settings.seed = p.task().seed;
+        in_pool(threads, || {
+            global_stage(p, &settings, p.straight_line_guess(), pso::NoObserver).unwrap()
+        })
+    };
+    let one = task(1);
+    let single = stage(&one, 1);
+    let r1 = single.refine.clone().expect("refine is on");
+    assert!(
+        r1.basins.is_empty() && r1.basin.is_none(),
+        "one basin: no list"
+    );
+
+    let three = task(3);
+    let multi = stage(&three, 1);
+    let r3 = multi.refine.clone().expect("refine is on");
+    assert_eq!(
+        r3.basins.len(),
+        3,
+        "construction: 3 distinct personal bests"
+    );
+    // The same swarm; the first basin is its best, refined as with one basin.
+    assert_eq!(multi.swarm.best_position, single.swarm.best_position);
+    assert_eq!(multi.swarm.personal_bests, single.swarm.personal_bests);
+    assert_eq!(r3.basins[0].cost_before, single.swarm.best_cost);
+    assert_eq!(r3.basins[0].cost_after, r1.cost_after);
+    assert_eq!(r3.cost_before, r1.cost_before);
+    assert_eq!(
+        r3.evaluations,
+        r3.basins.iter().map(|b| b.evaluations).sum::<u64>()
+    );
+    let others = crate::basins::distinct_starts(&multi.swarm, three.bounds(), 3);
+    for (b, start) in r3.basins.iter().zip(&others) {
+        assert_eq!(b.cost_before, three.evaluate(start).pseudo_cost);
+        assert!(b.cost_after <= b.cost_before, "each refinement never worse");
+    }
+    let chosen = r3.basin.expect("several basins");
+    let lowest = r3
+        .basins
+        .iter()
+        .map(|b| b.cost_after)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(r3.basins[chosen].cost_after, lowest, "the best one is kept");
+    if !r3.rejected_infeasible {
+        assert_eq!(three.evaluate(&multi.refined).pseudo_cost, lowest);
+        assert!(lowest <= r1.cost_after, "never worse than one basin");
+    }
+
+    let two = stage(&three, 2);
+    assert_eq!(
+        two.refined, multi.refined,
+        "same refined point on 2 threads"
+    );
+    let r3_two = two.refine.expect("refine is on");
+    assert_eq!(r3_two.basins, r3.basins, "same basins on 2 threads");
+    assert_eq!(r3_two.basin, r3.basin);
 }

@@ -236,6 +236,16 @@ impl Task {
                 "must be non-negative and finite",
             ));
         }
+        if !(1..=crate::task::MAX_BASINS).contains(&s.basins) {
+            return Err(invalid(
+                "search.basins",
+                format!(
+                    "must be between 1 and {}, got {}",
+                    crate::task::MAX_BASINS,
+                    s.basins
+                ),
+            ));
+        }
         crate::timing::validate(self)?;
         crate::refine::validate(self)?;
         crate::sanity::check(self)?;

@@ -1,0 +1,147 @@
+//! Multi-basin refinement (`search.basins`, issue 9): the swarm's particles end in
+//! different local optima (on the varied-orientation tasks the legs pass on different
+//! sides of each other), and the best one at the end of the swarm is not always the one
+//! that refines best. So the global stage refines the swarm's best and the next-best
+//! *distinct* personal bests, and keeps the best refined point (refine.rs).
+
+/// Two personal bests are distinct when some decision coordinate differs by at least this
+/// fraction of its box width (the largest box-normalised coordinate difference). The
+/// refinement's initial step is 2 % of each width (`refine.sigma`) and its samples seldom
+/// go beyond 2–3 steps, so points closer than 5 % would mostly refine into the same
+/// optimum and spend a refinement twice on one basin.
+pub(crate) const BASIN_SEPARATION: f64 = 0.05;
+
+/// Largest box-normalised coordinate difference of `a` and `b` (0 for a zero-width
+/// coordinate).
+fn normalised_distance(a: &[f64], b: &[f64], lower: &[f64], upper: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(lower.iter().zip(upper))
+        .map(|((x, y), (lo, hi))| {
+            let w = hi - lo;
+            if w > 0.0 { (x - y).abs() / w } else { 0.0 }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The start points of the refinements: the swarm's best first, then the personal bests
+/// in the order of their costs (ties by particle index; infinite costs left out), each
+/// taken when it lies at least [`BASIN_SEPARATION`] from every point taken before, until
+/// there are `k`. Fewer when the swarm has fewer distinct optima; `k = 1` is the swarm's
+/// best alone.
+pub(crate) fn distinct_starts(
+    swarm: &pso::PsoResult,
+    bounds: &pso::Bounds,
+    k: usize,
+) -> Vec<Vec<f64>> {
+    let mut starts = vec![swarm.best_position.clone()];
+    if k <= 1 {
+        return starts;
+    }
+    let mut order: Vec<&pso::PersonalBest> = swarm
+        .personal_bests
+        .iter()
+        .filter(|p| p.cost.is_finite())
+        .collect();
+    // A stable sort keeps particle order among equal costs.
+    order.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+    let (lower, upper) = (bounds.lower(), bounds.upper());
+    for p in order {
+        if starts.len() >= k {
+            break;
+        }
+        if starts
+            .iter()
+            .all(|s| normalised_distance(s, &p.position, lower, upper) >= BASIN_SEPARATION)
+        {
+            starts.push(p.position.clone());
+        }
+    }
+    starts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(best: usize, bests: &[(Vec<f64>, f64)]) -> pso::PsoResult {
+        let bounds = pso::Bounds::uniform(2, 0.0, 1.0).unwrap();
+        let s = pso::Settings {
+            particles: 2,
+            max_iterations: 0,
+            ..pso::Settings::default()
+        };
+        let mut r = pso::Solver::new(&s, &bounds)
+            .run(&|x: &[f64]| x[0])
+            .unwrap();
+        r.personal_bests = bests
+            .iter()
+            .map(|(position, cost)| pso::PersonalBest {
+                position: position.clone(),
+                cost: *cost,
+            })
+            .collect();
+        r.best_position = bests[best].0.clone();
+        r.best_cost = bests[best].1;
+        r
+    }
+
+    #[test]
+    fn picks_the_best_then_distinct_ones_in_cost_order() {
+        // Box [0, 10] × [0, 1]: 5 % is 0.5 in x and 0.05 in y.
+        let bounds = pso::Bounds::new(vec![0.0, 0.0], vec![10.0, 1.0]).unwrap();
+        let bests = vec![
+            (vec![5.0, 0.5], 3.0),           // 0
+            (vec![1.0, 0.5], 1.0),           // 1: the best
+            (vec![1.4, 0.52], 1.5),          // 2: within 5 % of 1 in both coordinates
+            (vec![1.0, 0.56], 2.0),          // 3: 6 % of y away from 1: distinct
+            (vec![9.0, 0.1], f64::INFINITY), // 4: infinite, never taken
+            (vec![5.0, 0.5], 3.0),           // 5: a duplicate of 0
+        ];
+        let r = result(1, &bests);
+        assert_eq!(distinct_starts(&r, &bounds, 1), vec![vec![1.0, 0.5]]);
+        assert_eq!(
+            distinct_starts(&r, &bounds, 2),
+            vec![vec![1.0, 0.5], vec![1.0, 0.56]]
+        );
+        // Asking for more than there are gives the distinct finite ones.
+        assert_eq!(
+            distinct_starts(&r, &bounds, 10),
+            vec![vec![1.0, 0.5], vec![1.0, 0.56], vec![5.0, 0.5]]
+        );
+    }
+
+    #[test]
+    fn option_is_validated_naming_the_field() {
+        let robot = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../data/robots/chapter-no-spin.json");
+        let task = |basins: &str| {
+            let text = format!(
+                r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0],
+                    "goal": [0.8, 0.1, 0.4, 0, 0, 0], "search": {{"basins": {basins}}}}}"#,
+                robot.display()
+            );
+            crate::sanity::parse(&text).and_then(|t| t.validate().map(|()| t))
+        };
+        assert_eq!(task("4").unwrap().search.basins, 4);
+        for bad in ["0", "65"] {
+            match task(bad) {
+                Err(crate::TaskError::Invalid { field, .. }) => assert_eq!(field, "search.basins"),
+                other => panic!("{bad}: {other:?}"),
+            }
+        }
+        assert!(task("-1").unwrap_err().to_string().contains("basins"));
+    }
+
+    #[test]
+    fn distance_is_the_largest_normalised_difference() {
+        let d = normalised_distance(
+            &[1.0, 0.5, 3.0],
+            &[2.0, 0.7, 3.0],
+            &[0.0, 0.0, 3.0],
+            &[10.0, 1.0, 3.0],
+        );
+        // 0.1 in x, 0.2 in y, a zero-width third coordinate counts 0.
+        assert!((d - 0.2).abs() < 1e-15);
+    }
+}
