@@ -356,7 +356,8 @@ mod tests {
         let plan = crate::plan(&p, |_| {}).unwrap();
         let r = plan.refine.clone().expect("refine is on");
         assert!(r.cost_after <= r.cost_before);
-        assert!(r.evaluations <= 300 && r.evaluations > 1);
+        // 300 per refined basin (`search.basins`, the default's distinct optima).
+        assert!(r.evaluations <= 300 * r.basins.len().max(1) as u64 && r.evaluations > 1);
         assert_eq!(plan.evaluation.pseudo_cost, r.cost_after);
         let json = serde_json::to_value(plan.summary(&p)).unwrap();
         assert_eq!(json["refine"]["cost_after"], r.cost_after);

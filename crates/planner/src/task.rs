@@ -367,8 +367,11 @@ pub struct SearchSpec {
     pub basins: usize,
 }
 
-/// Default `search.basins` (measured in docs/planner.md, "Multi-basin refinement").
-pub const DEFAULT_BASINS: usize = 1;
+/// Default `search.basins`: 4. Measured against 1 and 2 on ten tasks, seeds 1–10
+/// (docs/planner.md, "Multi-basin refinement"): no median rose, `time`'s fell from 0.73 %
+/// to 0.23 % above the reference and `mixed-0.6`'s from 0.40 % to 0.19 %; 2 basins gave
+/// `force-varied`'s gain but only part of the others'.
+pub const DEFAULT_BASINS: usize = 4;
 /// Largest accepted `search.basins` (each is a refinement run of its own).
 pub const MAX_BASINS: usize = 64;
 

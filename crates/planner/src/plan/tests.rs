@@ -147,14 +147,16 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
     let off = task(0);
     let single = stage(&off, 1);
     assert!(single.starts.is_empty(), "off: no per-start report");
-    // Off is exactly the stage before restarts existed: one swarm, its best refined.
+    // Off is exactly the stage before restarts existed: one swarm, its best (and its
+    // other distinct optima, `search.basins`) refined.
     let mut settings = off.task().optimizer.clone();
     settings.seed = off.task().seed;
     let swarm = pso::Solver::new(&settings, off.bounds())
         .initial_guess(off.straight_line_guess())
         .run(&off)
         .unwrap();
-    let (want, _) = crate::refine::refine(&off, std::slice::from_ref(&swarm.best_position))
+    let basins = crate::basins::distinct_starts(&swarm, off.bounds(), off.task().search.basins);
+    let (want, _) = crate::refine::refine(&off, &basins)
         .unwrap()
         .expect("refine is on");
     assert_eq!(single.refined, want, "bit for bit");
