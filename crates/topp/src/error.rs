@@ -144,6 +144,17 @@ pub enum ToppError {
         /// Why.
         reason: Conflict,
     },
+    /// A timing exists, but none that also meets the third-order (jerk) limits, or the
+    /// conic solver of the jerk-limited solve failed ([`crate::jerk::solve`]).
+    #[error("no jerk-limited timing found at grid point {index} (s = {s}): {detail}")]
+    NoJerkLimitedTiming {
+        /// Grid point.
+        index: usize,
+        /// Its `s`.
+        s: f64,
+        /// What breaks there.
+        detail: String,
+    },
 }
 
 impl ToppError {

@@ -30,6 +30,7 @@
 //! ```
 
 mod error;
+pub mod jerk;
 mod stage;
 
 use stage::{Stage, StageKind};
@@ -263,6 +264,45 @@ impl Solution {
         let s = (self.s[i] + sd0 * tau + 0.5 * u * tau * tau).clamp(self.s[i], self.s[i + 1]);
         let sd = (sd0 + u * tau).max(0.0);
         PathState { s, sd, sdd: u }
+    }
+}
+
+/// A timing of a path on a grid: the path state at any time and anywhere inside a grid
+/// interval. [`Solution`] (piecewise-constant `s̈`) and [`jerk::JerkSolution`] (continuous
+/// `s̈`) both are one, so a user samples and checks either the same way.
+pub trait Timing {
+    /// The grid `s_0 … s_N`.
+    fn grid(&self) -> &[f64];
+    /// Travel time, s.
+    fn total_time(&self) -> f64;
+    /// `(s, ṡ, s̈)` at time `t` (clamped to `[0, total_time]`).
+    fn state_at(&self, t: f64) -> PathState;
+    /// `(s, ṡ, s̈)` where the path is at `s`, inside grid interval `i`
+    /// (`s_i ≤ s ≤ s_{i+1}`; `s̈` of that interval where it jumps at a grid point).
+    fn state_in(&self, i: usize, s: f64) -> PathState;
+}
+
+impl Timing for Solution {
+    fn grid(&self) -> &[f64] {
+        &self.s
+    }
+
+    fn total_time(&self) -> f64 {
+        self.total_time
+    }
+
+    fn state_at(&self, t: f64) -> PathState {
+        Solution::state_at(self, t)
+    }
+
+    fn state_in(&self, i: usize, s: f64) -> PathState {
+        let u = self.u[i];
+        let x = (self.x[i] + 2.0 * u * (s - self.s[i])).max(0.0);
+        PathState {
+            s,
+            sd: x.sqrt(),
+            sdd: u,
+        }
     }
 }
 
