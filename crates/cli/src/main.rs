@@ -129,6 +129,10 @@ enum Command {
         /// down just enough to keep the limits (default: the bang-bang optimum).
         #[arg(long)]
         smooth: Option<f64>,
+        /// Jerk-limited timing: the leg jerk limit, m/s^3 (continuous sddot; not with
+        /// --smooth).
+        #[arg(long)]
+        jerk: Option<f64>,
     },
 }
 
@@ -183,7 +187,8 @@ fn main() -> ExitCode {
             rate,
             grid,
             smooth,
-        } => retime::run(&plan_dir, &task, &out, rate, grid, smooth),
+            jerk,
+        } => retime::run(&plan_dir, &task, &out, rate, grid, smooth, jerk),
     };
     match result {
         Ok(code) => code,

@@ -20,6 +20,7 @@ pub(crate) fn run(
     rate: Option<f64>,
     grid: usize,
     smooth: Option<f64>,
+    jerk: Option<f64>,
 ) -> Result<ExitCode> {
     let problem = planner::load(task).with_context(|| format!("in task {}", task.display()))?;
     let summary_path = plan_dir.join("summary.json");
@@ -39,7 +40,8 @@ pub(crate) fn run(
     // Before the solve: an --out that cannot be written fails now.
     let staged = StagedDir::prepare(out)?;
     // Default rate: the row spacing of the plan's own trajectory.csv.
-    let options = plan.options(grid, rate, smooth);
+    let mut options = plan.options(grid, rate, smooth);
+    options.jerk = jerk;
     let rate_hz = options.rate_hz;
     let retimed = planner::retime::retime(&problem, &plan.decision, &options)?;
     let s = RetimeSummary::new(
@@ -74,6 +76,20 @@ pub(crate) fn run(
             sm.t_smooth,
             sm.max_sddot_step_optimal,
             sm.max_sddot_step_smooth
+        );
+    }
+    if let Some(j) = &t.jerk {
+        let _ = writeln!(
+            text,
+            "  jerk limit {} m/s^3: bang-bang {:.4} s -> {:.4} s ({:+.1} %), {} convex steps in {:.3} s; largest leg jerk {:.3} m/s^3 on the rows, largest lddot step {:.4} m/s^2",
+            j.limit,
+            j.t_f_before,
+            j.t_f_after,
+            100.0 * (j.t_f_after / j.t_f_before - 1.0),
+            j.iterations,
+            j.solve_time_s,
+            j.max_leg_jerk_rows,
+            j.max_lddot_step
         );
     }
     let _ = writeln!(

@@ -53,6 +53,9 @@ pub struct RetimeOptions {
     /// The smooth option: average `ṡ²` over this window in `s` (in `(0, 0.5]`), then slow
     /// down just enough to keep the limits (see `smooth.rs`); `None` = bang-bang optimum.
     pub smooth: Option<f64>,
+    /// The jerk-limited timing: the leg jerk limit, m/s³ (see `jerk.rs`); `None` =
+    /// bang-bang optimum. Not together with `smooth`.
+    pub jerk: Option<f64>,
 }
 
 /// What the smooth option did.
@@ -343,6 +346,21 @@ pub struct Retimed {
     /// Where the RMS limit bound the time-optimal timing: the uniform slow-down and the
     /// RMS-limited DP compared (then `thermal_slowdown` is the kept timing's own).
     pub thermal: Option<ThermalReport>,
+    /// The jerk-limited timing's report (then `solution` is its
+    /// [`topp::jerk::JerkSolution::grid_solution`], and the rows follow `jerk_solution`).
+    pub jerk: Option<JerkReport>,
+    /// The jerk-limited timing itself (continuous `s̈`), when asked for.
+    pub jerk_solution: Option<topp::jerk::JerkSolution>,
+}
+
+impl Retimed {
+    /// The timing the rows follow: the jerk-limited one if any, else `solution`.
+    pub fn timing(&self) -> &dyn topp::Timing {
+        match &self.jerk_solution {
+            Some(j) => j,
+            None => &self.solution,
+        }
+    }
 }
 
 /// Re-time the path of `decision` time-optimally, sample it at `options.rate_hz` and
@@ -394,6 +412,23 @@ pub fn retime(
             });
         }
     }
+    if let Some(j) = options.jerk {
+        if !(j > 0.0 && j <= jerk::MAX_JERK) {
+            return Err(RetimeError::Invalid {
+                field: "jerk",
+                problem: format!(
+                    "the leg jerk limit must be in (0, {:e}] m/s^3, got {j}",
+                    jerk::MAX_JERK
+                ),
+            });
+        }
+        if options.smooth.is_some() {
+            return Err(RetimeError::Invalid {
+                field: "jerk",
+                problem: "a jerk limit and the smooth option exclude each other (the jerk-limited timing is already smooth)".into(),
+            });
+        }
+    }
     let t0 = Instant::now();
     let path = path_of(problem, decision);
     let (mut grid, mut points) = uniform_points(problem, &path, options.grid)?;
@@ -428,7 +463,61 @@ pub fn retime(
         }
         setup_time_s += t3.elapsed().as_secs_f64();
     };
+    let mut jerk_solution = None;
+    let mut jerk_pre = None;
     let (solution, smooth, slowdown) = match options.smooth {
+        None if options.jerk.is_some() => {
+            let limit = options.jerk.unwrap_or(f64::INFINITY);
+            let t = Instant::now();
+            let mut rounds = 0;
+            // Solve, then halve the intervals whose inside exceeds a limit by more than
+            // half the margin (as for the bang-bang timing above) and solve again.
+            let js = loop {
+                let third = jerk::third_order(&grid, &points, limit * (1.0 - jerk::JERK_MARGIN));
+                let tpj = timing_problem(
+                    problem,
+                    &grid,
+                    &points,
+                    options.margin + jerk::JERK_EXTRA_MARGIN,
+                )?;
+                let js = topp::jerk::solve(
+                    &tpj,
+                    &third,
+                    &topp::Options::default(),
+                    &topp::jerk::JerkOptions::default(),
+                )
+                .map_err(timing_error)?;
+                let worst = interval_ratios(problem, &path, &js, INNER_SAMPLES);
+                let bad: Vec<usize> = (0..worst.len())
+                    .filter(|&i| worst[i] > 1.0 - 0.5 * options.margin)
+                    .collect();
+                if bad.is_empty() || rounds == MAX_REFINEMENTS {
+                    break (js, third);
+                }
+                rounds += 1;
+                refinements += 1;
+                for &i in bad.iter().rev() {
+                    let s = 0.5 * (grid[i] + grid[i + 1]);
+                    let pt = path_point(problem, &path, s, &mut buf)?;
+                    grid.insert(i + 1, s);
+                    points.insert(i + 1, pt);
+                }
+            };
+            let (js, third) = js;
+            let time = t.elapsed().as_secs_f64();
+            jerk_pre = Some((
+                limit,
+                solution.total_time,
+                js.total_time,
+                js.iterations,
+                js.slowdown,
+                time,
+                jerk::grid_jerk(&js, &third),
+            ));
+            let gs = js.grid_solution();
+            jerk_solution = Some(js);
+            (gs, None, options.slowdown)
+        }
         None => (solution, None, options.slowdown),
         Some(window) => {
             let (sm, kappa) = smooth::smooth(&solution, &tp, window)?;
@@ -454,26 +543,74 @@ pub fn retime(
         options.margin,
     )
     .unwrap_or(slowdown);
-    let thermal_slowdown = slowdown / asked;
-    let rows = solution.total_time * slowdown * options.rate_hz;
-    if rows > MAX_RETIME_ROWS {
+    let n_rows = solution.total_time * slowdown * options.rate_hz;
+    if n_rows > MAX_RETIME_ROWS {
         return Err(RetimeError::Invalid {
             field: "rate",
             problem: format!(
-                "{rows:.3e} rows at {} Hz over t_f = {:.4} s, more than the {MAX_RETIME_ROWS:.3e} \
+                "{n_rows:.3e} rows at {} Hz over t_f = {:.4} s, more than the {MAX_RETIME_ROWS:.3e} \
                  the memory limit holds",
                 options.rate_hz,
                 solution.total_time * slowdown
             ),
         });
     }
-    let (rows, failed) = sample_uniform(problem, &path, &solution, options.rate_hz, slowdown);
-    let check = check(problem, &rows, failed);
+    let (mut rows, mut failed) = match &jerk_solution {
+        Some(js) => sample_uniform(problem, &path, js, options.rate_hz, slowdown),
+        None => sample_uniform(problem, &path, &solution, options.rate_hz, slowdown),
+    };
+    // The jerk on the rows (finite differences of l̈) may still exceed the limit where it
+    // varies inside an interval more than the solve's margin: the smallest further
+    // uniform slow-down that brings it back (slowing by k scales the jerk by 1/k³).
+    let mut slowdown = slowdown;
+    let mut rows_slowdown = 1.0;
+    if let (Some(js), Some(limit)) = (&jerk_solution, options.jerk) {
+        // The rows fall at other points of the slowed timing, so their largest mean
+        // jerk is not exactly 1/k³ of the old one: up to 4 rounds, 1e-3 above the cube
+        // root each.
+        for _ in 0..4 {
+            let (rj, _) = jerk::row_jerk(&rows);
+            if rj <= limit {
+                break;
+            }
+            let k = (rj / limit).cbrt() * (1.0 + 1e-3);
+            rows_slowdown *= k;
+            slowdown *= k;
+            (rows, failed) = sample_uniform(problem, &path, js, options.rate_hz, slowdown);
+        }
+    }
+    let thermal_slowdown = slowdown / asked / rows_slowdown;
+    let mut check = check(problem, &rows, failed);
+    let jerk = jerk_pre.map(
+        |(limit, t_f_before, t_f_after, iterations, solver_slowdown, solve_time_s, grid)| {
+            let (max_leg_jerk_rows, max_lddot_step) = jerk::row_jerk(&rows);
+            if max_leg_jerk_rows > limit {
+                check.feasible = false;
+                check.violations.push(format!(
+                    "leg jerk {max_leg_jerk_rows:.4} m/s^3 between rows above the limit {limit} m/s^3"
+                ));
+            }
+            JerkReport {
+                limit,
+                margin: jerk::JERK_MARGIN,
+                t_f_before,
+                t_f_after: t_f_after * rows_slowdown,
+                rows_slowdown,
+                iterations,
+                solver_slowdown,
+                solve_time_s,
+                max_leg_jerk_grid: grid,
+                max_leg_jerk_rows,
+                max_lddot_step,
+            }
+        },
+    );
     // Where the RMS limit binds on the time-optimal timing itself (no smooth option, no
     // requested slow-down), the RMS-limited minimum-time DP (rms_dp.rs) on the same grid;
     // the faster of it and the uniform slow-down that passes the dense check is kept.
     let mut thermal = None;
     let (solution, slowdown, thermal_slowdown, rows, check) = if options.smooth.is_none()
+        && options.jerk.is_none()
         && options.slowdown == 1.0
         && rms_dp::breaks_rating(problem.robot(), &solution, &points, options.margin)
     {
@@ -522,7 +659,10 @@ pub fn retime(
     } else {
         (solution, slowdown, thermal_slowdown, rows, check)
     };
-    let interval_check = check_intervals(problem, &path, &solution, INNER_SAMPLES);
+    let interval_check = match &jerk_solution {
+        Some(js) => check_intervals(problem, &path, js, INNER_SAMPLES),
+        None => check_intervals(problem, &path, &solution, INNER_SAMPLES),
+    };
     Ok(Retimed {
         solution,
         rows,
@@ -535,6 +675,8 @@ pub fn retime(
         slowdown,
         thermal_slowdown,
         thermal,
+        jerk,
+        jerk_solution,
     })
 }
 
@@ -552,6 +694,8 @@ use sampling::state;
 pub use sampling::{check_intervals, sample_uniform};
 mod summary;
 pub use summary::{PlanSummary, PlanSummaryError, RetimeSummary};
+mod jerk;
+pub use jerk::{JERK_EXTRA_MARGIN, JERK_MARGIN, JerkReport, MAX_JERK};
 mod rms_dp;
 mod smooth;
 #[cfg(test)]

@@ -53,6 +53,11 @@ pub struct TimeOptimalOptions {
     /// The smooth option for the final plan (window in `s`, see
     /// [`crate::retime::RetimeOptions::smooth`]); the swarm scores the bang-bang optimum.
     pub smooth: Option<f64>,
+    /// The jerk-limited timing for the final plan: the leg jerk limit, m/s³ (see
+    /// [`crate::retime::RetimeOptions::jerk`]); the swarm scores the bang-bang optimum.
+    /// Not written when absent, so task echoes stay as they were.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jerk: Option<f64>,
     /// Mixed cost: levels of `ṡ` of the final plan's mixed-cost-optimal timing
     /// (dynamic programming, `timing/mixed.rs`); 0 = not used.
     pub mixed_levels: usize,
@@ -73,6 +78,7 @@ impl Default for TimeOptimalOptions {
             grid: 150,
             final_grid: 1000,
             smooth: None,
+            jerk: None,
             mixed_levels: DEFAULT_MIXED_LEVELS,
             mixed_grid: DEFAULT_MIXED_GRID,
         }
@@ -150,6 +156,23 @@ pub(crate) fn validate(task: &Task) -> Result<(), TaskError> {
             return Err(invalid(
                 "timing.time-optimal.smooth",
                 format!("the window in s must be in (0, 0.5], got {w}"),
+            ));
+        }
+    }
+    if let Some(j) = o.jerk {
+        if !(j > 0.0 && j <= retime::MAX_JERK) {
+            return Err(invalid(
+                "timing.time-optimal.jerk",
+                format!(
+                    "the leg jerk limit must be in (0, {:e}] m/s^3, got {j}",
+                    retime::MAX_JERK
+                ),
+            ));
+        }
+        if o.smooth.is_some() {
+            return Err(invalid(
+                "timing.time-optimal.jerk",
+                "a jerk limit and \"smooth\" exclude each other (the jerk-limited timing is already smooth)",
             ));
         }
     }

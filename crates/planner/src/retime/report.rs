@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::{IntervalCheck, RetimeOptions, Retimed, SmoothReport};
+use super::{IntervalCheck, JerkReport, RetimeOptions, Retimed, SmoothReport};
 use crate::trajectory::EvaluatedRow;
 
 /// The `timing` section of `summary.json`.
@@ -36,6 +36,9 @@ pub struct TimingReport {
     /// RMS-limited DP timing, and which was kept.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub thermal: Option<ThermalReport>,
+    /// The jerk-limited timing's result (`--jerk`, `{"time-optimal": {"jerk": J}}`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jerk: Option<JerkReport>,
     /// Wall time of the inverse dynamics on the grid and the refinement checks, s.
     pub setup_time_s: f64,
     /// Wall time of the last time-optimal solve, s.
@@ -104,7 +107,12 @@ impl Retimed {
                 .sum::<f64>()
         };
         TimingReport {
-            method: "time-optimal (TOPP-RA, first-order interpolation)".into(),
+            method: if self.jerk.is_some() {
+                "jerk-limited minimum time (convex-concave SCP of conic steps, continuous sddot)"
+                    .into()
+            } else {
+                "time-optimal (TOPP-RA, first-order interpolation)".into()
+            },
             grid: options.grid,
             grid_points: self.solution.s.len(),
             refinements: self.refinements,
@@ -116,6 +124,7 @@ impl Retimed {
             thermal_slowdown: self.thermal_slowdown,
             smooth: self.smooth,
             thermal: self.thermal.clone(),
+            jerk: self.jerk,
             setup_time_s: self.setup_time_s,
             solve_time_s: self.solve_time_s,
             interval_check: self.interval_check,

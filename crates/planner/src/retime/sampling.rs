@@ -23,14 +23,14 @@ pub(super) fn state(
 /// Rows at times `k / rate` for `k = 0, 1, …` up to the total time, and a last row at the
 /// total time itself (the goal at rest), of the timing slowed by `slowdown` (`κ`: time
 /// `κ·t`, `ṡ/κ`, `s̈/κ²`). Returns the rows and the number of failed ones.
-pub fn sample_uniform(
+pub fn sample_uniform<T: topp::Timing + ?Sized>(
     problem: &Problem,
     path: &RestToRestSpline,
-    solution: &topp::Solution,
+    solution: &T,
     rate_hz: f64,
     slowdown: f64,
 ) -> (Vec<EvaluatedRow>, usize) {
-    let tf = solution.total_time * slowdown;
+    let tf = solution.total_time() * slowdown;
     let n_full = (tf * rate_hz).floor() as usize;
     let mut times: Vec<f64> = (0..=n_full).map(|k| k as f64 / rate_hz).collect();
     // A last sample closer than 1e-9 s to the end is the end itself (rounding).
@@ -62,28 +62,23 @@ pub fn sample_uniform(
     (rows, failed)
 }
 
-/// Evaluate the timed path at `k` inner points and both ends of interval `i` (with the
+/// Evaluate the timed path at `k` inner points and both ends of interval `i` (the
+/// timing's own state there, [`topp::Timing::state_in`]: for a [`topp::Solution`] the
 /// interval's `s̈` and the exact `ṡ² = x_i + 2 u_i (s − s_i)`); calls `f` with `s` and the
 /// inverse dynamics of each.
-fn sub_sample(
+fn sub_sample<T: topp::Timing + ?Sized>(
     problem: &Problem,
     path: &RestToRestSpline,
-    solution: &topp::Solution,
+    solution: &T,
     i: usize,
     k: usize,
     buf: &mut [Vec<f64>; 3],
     mut f: impl FnMut(f64, &InverseDynamics),
 ) {
-    let (s0, s1) = (solution.s[i], solution.s[i + 1]);
-    let u = solution.u[i];
+    let (s0, s1) = (solution.grid()[i], solution.grid()[i + 1]);
     for j in 0..=k + 1 {
         let s = s0 + (s1 - s0) * j as f64 / (k + 1) as f64;
-        let x = (solution.x[i] + 2.0 * u * (s - s0)).max(0.0);
-        let st = topp::PathState {
-            s,
-            sd: x.sqrt(),
-            sdd: u,
-        };
+        let st = solution.state_in(i, s);
         let (p, v, a) = state(problem, path, st, buf);
         if let Ok(id) = problem.robot().inverse_dynamics(&p, &v, &a) {
             f(s, &id); // a failure is counted by the dense check
@@ -92,16 +87,16 @@ fn sub_sample(
 }
 
 /// Worst ratio to its limit of any of `l̇`, `l̈`, `f` inside each interval.
-pub(super) fn interval_ratios(
+pub(super) fn interval_ratios<T: topp::Timing + ?Sized>(
     problem: &Problem,
     path: &RestToRestSpline,
-    solution: &topp::Solution,
+    solution: &T,
     k: usize,
 ) -> Vec<f64> {
     let lim = problem.task().limits;
     let d = problem.dim();
     let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
-    (0..solution.u.len())
+    (0..solution.grid().len() - 1)
         .map(|i| {
             let mut w: f64 = 0.0;
             sub_sample(problem, path, solution, i, k, &mut buf, |_, id| {
@@ -117,10 +112,10 @@ pub(super) fn interval_ratios(
 
 /// Sub-sample every interval at `k` inner points and its ends and report the worst ratios
 /// to the true limits.
-pub fn check_intervals(
+pub fn check_intervals<T: topp::Timing + ?Sized>(
     problem: &Problem,
     path: &RestToRestSpline,
-    solution: &topp::Solution,
+    solution: &T,
     k: usize,
 ) -> IntervalCheck {
     let lim = problem.task().limits;
@@ -133,7 +128,7 @@ pub fn check_intervals(
         f_ratio: 0.0,
         lddot_worst_s: 0.0,
     };
-    for i in 0..solution.u.len() {
+    for i in 0..solution.grid().len() - 1 {
         sub_sample(problem, path, solution, i, k, &mut buf, |s, id| {
             out.ldot_ratio = out.ldot_ratio.max(id.rates.amax() / lim.ldot_max);
             out.f_ratio = out.f_ratio.max(id.forces.amax() / lim.f_max);

@@ -161,6 +161,7 @@ impl PlanSummary {
             margin: DEFAULT_RETIME_MARGIN,
             slowdown: 1.0,
             smooth,
+            jerk: None,
         }
     }
 }

@@ -67,6 +67,7 @@ fn retimed_path_passes_the_dense_check_and_its_intervals() {
         margin: DEFAULT_RETIME_MARGIN,
         slowdown: 1.0,
         smooth: None,
+        jerk: None,
     };
     let r = retime(&problem, &decision, &opts).unwrap();
     assert!(r.check.feasible, "{:?}", r.check.violations);
@@ -103,6 +104,7 @@ fn refinement_removes_the_overshoot_inside_intervals() {
         margin: 0.0,
         slowdown: 1.0,
         smooth: None,
+        jerk: None,
     };
     let r = retime(&problem, &decision, &opts).unwrap();
     assert!(r.refinements > 0);
@@ -123,6 +125,7 @@ fn bad_options_are_named() {
         margin: 0.0,
         slowdown: 1.0,
         smooth: None,
+        jerk: None,
     };
     assert!(
         retime(&problem, &d, &bad)
@@ -136,6 +139,7 @@ fn bad_options_are_named() {
         margin: 0.0,
         slowdown: 1.0,
         smooth: None,
+        jerk: None,
     };
     assert!(
         retime(&problem, &d, &bad)
@@ -173,6 +177,7 @@ fn slowed_timing_scales_time_rates_and_accelerations() {
         margin: DEFAULT_RETIME_MARGIN,
         slowdown,
         smooth: None,
+        jerk: None,
     };
     let fast = retime(&problem, &decision, &opts(1.0)).unwrap();
     let slow = retime(&problem, &decision, &opts(2.0)).unwrap();
@@ -199,6 +204,7 @@ fn smooth_option_is_feasible_slower_and_smoother_inside() {
         margin: DEFAULT_RETIME_MARGIN,
         slowdown: 1.0,
         smooth,
+        jerk: None,
     };
     let opt = retime(&problem, &decision, &opts(None)).unwrap();
     let sm = retime(&problem, &decision, &opts(Some(0.05))).unwrap();
@@ -344,6 +350,7 @@ fn a_timing_above_the_rms_rating_is_slowed_just_enough_to_meet_it() {
         margin: DEFAULT_RETIME_MARGIN,
         slowdown: 1.0,
         smooth: None,
+        jerk: None,
     };
     // The exact machine (chapter.json, with actuator data) rated 3 % below the worst RMS
     // force of the path's time-optimal timing; its joint limits do not matter here (the
@@ -419,6 +426,7 @@ fn small_options() -> RetimeOptions {
         margin: DEFAULT_RETIME_MARGIN,
         slowdown: 1.0,
         smooth: None,
+        jerk: None,
     }
 }
 
@@ -486,4 +494,55 @@ fn a_lower_rms_rating_never_gives_a_shorter_re_timing() {
         assert!(t >= last * (1.0 - 2e-3), "{factor}: {t} < {last}");
         last = t;
     }
+}
+
+#[test]
+fn jerk_limited_retiming_passes_the_dense_check_within_its_jerk_limit() {
+    let problem = time_problem();
+    let decision = curved(&problem);
+    // 120 intervals keep the conic steps fast in a test build; 500 Hz rows.
+    let opts = |jerk| RetimeOptions {
+        grid: 120,
+        rate_hz: 500.0,
+        margin: DEFAULT_RETIME_MARGIN,
+        slowdown: 1.0,
+        smooth: None,
+        jerk,
+    };
+    let bang = retime(&problem, &decision, &opts(None)).unwrap();
+    let mut last = bang.solution.total_time;
+    for limit in [100.0, 20.0] {
+        let r = retime(&problem, &decision, &opts(Some(limit))).unwrap();
+        assert!(r.check.feasible, "J = {limit}: {:?}", r.check.violations);
+        let rep = r.jerk.unwrap();
+        let t = r.solution.total_time * r.slowdown;
+        // Never faster than the bang-bang optimum on the same grid, and a tighter limit
+        // never faster than a looser one (1e-5: the SCP's stopping tolerance).
+        assert!(t >= bang.solution.total_time * (1.0 - 1e-5), "{t}");
+        assert!(t >= last * (1.0 - 1e-5), "J = {limit}: {t} < {last}");
+        last = t;
+        assert!((rep.t_f_after - t).abs() < 1e-12 * t);
+        assert!(rep.rows_slowdown >= 1.0 && rep.rows_slowdown < 1.1);
+        // The rows' finite-difference jerk is the mean jerk between two rows, so at most
+        // the largest jerk in between; the solve bounds it at the interval ends under
+        // J·(1 − 2 %), which leaves the variation inside an interval its 2 %.
+        let (rows_jerk, step) = jerk::row_jerk(&r.rows);
+        assert_eq!(rows_jerk, rep.max_leg_jerk_rows);
+        assert!(rows_jerk <= limit, "J = {limit}: rows reach {rows_jerk}");
+        assert!(rep.max_leg_jerk_grid <= limit * (1.0 - JERK_MARGIN) * (1.0 + 1e-6));
+        // Continuous s̈: a row step of l̈ is at most J·Δt (2 ms rows).
+        assert!(step <= limit / 500.0 * (1.0 + 1e-9), "{step}");
+        // The sampled trajectory starts and ends at rest with l̈ = 0.
+        let (first, end) = (&r.rows[0], r.rows.last().unwrap());
+        assert!(first.id.accelerations.amax() < 1e-12 && end.id.accelerations.amax() < 1e-9);
+    }
+    // The bang-bang optimum jumps by far more than any jerk-limited row step.
+    let (_, bang_step) = jerk::row_jerk(&bang.rows);
+    assert!(bang_step > 0.3, "{bang_step}");
+    let bad = retime(&problem, &decision, &opts(Some(-1.0))).unwrap_err();
+    assert!(bad.to_string().starts_with("jerk"), "{bad}");
+    let mut both = opts(Some(5.0));
+    both.smooth = Some(0.05);
+    let bad = retime(&problem, &decision, &both).unwrap_err();
+    assert!(bad.to_string().starts_with("jerk"), "{bad}");
 }

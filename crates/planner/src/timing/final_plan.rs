@@ -24,6 +24,7 @@ pub(crate) fn finish(
         margin: retime::DEFAULT_RETIME_MARGIN,
         slowdown: 1.0,
         smooth: o.smooth,
+        jerk: o.jerk,
     };
     let probe = retime::retime(problem, decision, &options)?;
     let t_star = probe.solution.total_time * probe.slowdown;
@@ -44,7 +45,26 @@ pub(crate) enum Clock {
     /// `s = t / t_f`.
     Uniform(f64),
     /// A timing on the grid, slowed uniformly by the factor (`s(t) = s*(t/κ)`).
-    Timed(topp::Solution, f64),
+    Timed(GridTiming, f64),
+}
+
+/// The timing of [`Clock::Timed`].
+#[derive(Debug, Clone)]
+pub(crate) enum GridTiming {
+    /// Piecewise-constant `s̈` (TOPP-RA, the mixed-cost programme).
+    Steps(topp::Solution),
+    /// The jerk-limited timing (continuous `s̈`).
+    Jerk(topp::jerk::JerkSolution),
+}
+
+impl GridTiming {
+    /// The timing the rows of `r` follow.
+    pub(crate) fn of(r: retime::Retimed) -> Self {
+        match r.jerk_solution {
+            Some(j) => GridTiming::Jerk(j),
+            None => GridTiming::Steps(r.solution),
+        }
+    }
 }
 
 impl Clock {
@@ -53,7 +73,8 @@ impl Clock {
         match self {
             Clock::Uniform(tf) if *tf > 0.0 => (t / tf).clamp(0.0, 1.0),
             Clock::Uniform(_) => 0.0,
-            Clock::Timed(sol, kappa) => sol.state_at(t / kappa).s,
+            Clock::Timed(GridTiming::Steps(sol), kappa) => sol.state_at(t / kappa).s,
+            Clock::Timed(GridTiming::Jerk(sol), kappa) => topp::Timing::state_at(sol, t / kappa).s,
         }
     }
 }
@@ -90,9 +111,11 @@ fn final_rows_with_clock(problem: &Problem, decision: &[f64]) -> Option<ClockedR
         return mixed_final(problem, decision, &o);
     }
     Some(match finish(problem, decision, &o) {
-        Ok((r, report)) => {
-            let clock = Clock::Timed(r.solution, r.slowdown);
-            (r.rows, r.check, Some(report), clock)
+        Ok((mut r, report)) => {
+            let (rows, check, slowdown) =
+                (std::mem::take(&mut r.rows), r.check.clone(), r.slowdown);
+            let clock = Clock::Timed(GridTiming::of(r), slowdown);
+            (rows, check, Some(report), clock)
         }
         Err(e) => {
             let n = problem.task().resolution.check_samples;
@@ -136,7 +159,7 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
         ("slowed time-optimal", finish(problem, decision, o).ok()),
         (
             "mixed-cost optimal",
-            if o.mixed_levels > 0 && o.smooth.is_none() {
+            if o.mixed_levels > 0 && o.smooth.is_none() && o.jerk.is_none() {
                 mixed_timing(problem, decision, o).ok()
             } else {
                 None
@@ -182,9 +205,10 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
             }
         },
     };
-    chosen.map(|(r, report)| {
-        let clock = Clock::Timed(r.solution, r.slowdown);
-        (r.rows, r.check, Some(report), clock)
+    chosen.map(|(mut r, report)| {
+        let (rows, check, slowdown) = (std::mem::take(&mut r.rows), r.check.clone(), r.slowdown);
+        let clock = Clock::Timed(GridTiming::of(r), slowdown);
+        (rows, check, Some(report), clock)
     })
 }
 
@@ -271,6 +295,8 @@ pub(crate) fn mixed_timing(
         slowdown: 1.0,
         thermal_slowdown: 1.0,
         thermal: None,
+        jerk: None,
+        jerk_solution: None,
     };
     let options = retime::RetimeOptions {
         grid: o.mixed_grid,
@@ -278,6 +304,7 @@ pub(crate) fn mixed_timing(
         margin: m,
         slowdown: 1.0,
         smooth: None,
+        jerk: None,
     };
     let mut report = r.report(&options, problem.evaluate(decision).travel_time);
     report.method = "mixed-cost optimal (dynamic programming over (s, ṡ) levels)".into();

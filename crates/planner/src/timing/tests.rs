@@ -67,6 +67,7 @@ fn timing_option_parses_and_rejects_what_it_cannot_mean() {
             grid: 7,
             final_grid: 9,
             smooth: Some(0.05),
+            jerk: None,
             mixed_levels: 5,
             mixed_grid: 11,
         }))
@@ -79,6 +80,7 @@ fn timing_option_parses_and_rejects_what_it_cannot_mean() {
             grid: 7,
             final_grid: 9,
             smooth: Some(0.05),
+            jerk: None,
             mixed_levels: 5,
             mixed_grid: 11,
         })
@@ -101,6 +103,32 @@ fn timing_option_parses_and_rejects_what_it_cannot_mean() {
             .to_string()
             .contains("timing.time-optimal.grid")
     );
+    // The jerk limit: parsed, checked (positive, finite, not with smooth), and not
+    // written back when absent (task echoes stay as they were).
+    let t: Task = serde_json::from_str(&task_json(
+        r#", "cost": "time", "timing": {"time-optimal": {"jerk": 20}}"#,
+    ))
+    .unwrap();
+    assert!(t.validate().is_ok());
+    assert!(matches!(t.timing, TimingSpec::TimeOptimal(o) if o.jerk == Some(20.0)));
+    assert!(
+        !serde_json::to_string(&TimingSpec::TimeOptimal(TimeOptimalOptions::default()))
+            .unwrap()
+            .contains("jerk")
+    );
+    for bad in [
+        r#"{"jerk": 0}"#,
+        r#"{"jerk": -3}"#,
+        r#"{"jerk": 1e9}"#,
+        r#"{"jerk": 5, "smooth": 0.05}"#,
+    ] {
+        let t: Task = serde_json::from_str(&task_json(&format!(
+            r#", "cost": "time", "timing": {{"time-optimal": {bad}}}"#
+        )))
+        .unwrap();
+        let e = t.validate().unwrap_err().to_string();
+        assert!(e.contains("timing.time-optimal.jerk"), "{bad}: {e}");
+    }
 }
 
 #[test]
