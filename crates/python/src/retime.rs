@@ -108,11 +108,12 @@ fn plan_summary(plan: &Bound<'_, PyAny>) -> PyResult<(serde_json::Value, Option<
 /// read, as by `stewart retime PLAN_DIR`). `task`: the plan's task, a path or a dict as in
 /// `plan()`. `grid`: intervals of the path parameter (>= 2); `rate`: output sampling rate,
 /// Hz (default: the plan's written row spacing, `(output_samples - 1) / t_f`); `smooth`: the
-/// smooth option's window in `s`, `0 < smooth <= 0.5` (default: the bang-bang optimum).
+/// smooth option's window in `s`, `0 < smooth <= 0.5` (default: the bang-bang optimum);
+/// `jerk`: the jerk-limited timing's leg jerk limit, m/s³ (`--jerk`; not with `smooth`).
 /// The GIL is released while solving. Raises `RetimeError` naming the option or the summary
 /// field, `TaskError` / `RobotError` for the task, `DynamicsError` for a singular path.
 #[pyfunction]
-#[pyo3(signature = (plan, task, *, grid = 1000, rate = None, smooth = None))]
+#[pyo3(signature = (plan, task, *, grid = 1000, rate = None, smooth = None, jerk = None))]
 pub(crate) fn retime(
     py: Python<'_>,
     plan: &Bound<'_, PyAny>,
@@ -120,6 +121,7 @@ pub(crate) fn retime(
     grid: i64,
     rate: Option<f64>,
     smooth: Option<f64>,
+    jerk: Option<f64>,
 ) -> PyResult<RetimeResult> {
     let (summary, source) = plan_summary(plan)?;
     let problem = load_problem(task, None)?;
@@ -129,7 +131,8 @@ pub(crate) fn retime(
     let grid = usize::try_from(grid).map_err(|_| {
         RetimeError::new_err(format!("`grid`: needs at least 2 intervals, got {grid}"))
     })?;
-    let options = plan.options(grid, rate, smooth);
+    let mut options = plan.options(grid, rate, smooth);
+    options.jerk = jerk;
     let retimed = py
         .detach(|| planner::retime::retime(&problem, &plan.decision, &options))
         .map_err(|e| match e {

@@ -255,6 +255,7 @@ def retime(
     grid: int = 1000,
     rate: Union[float, None] = None,
     smooth: Union[float, None] = None,
+    jerk: Union[float, None] = None,
 ) -> RetimeResult:
     """Re-time a plan's path time-optimally (TOPP-RA within ``ldot_max``, ``lddot_max``,
     ``f_max``), as ``stewart retime`` does, without writing files.
@@ -266,7 +267,9 @@ def retime(
     halved). ``rate``: output sampling rate, Hz (default: the plan's row spacing,
     ``(output_samples - 1) / t_f``). ``smooth``: the smooth option's window in ``s``,
     ``0 < smooth <= 0.5``: average ``sdot²`` over it, then slow down just enough to keep
-    the limits (default: the bang-bang optimum). The GIL is released while solving.
+    the limits (default: the bang-bang optimum). ``jerk``: the jerk-limited timing, the
+    leg jerk limit in m/s³ (``--jerk``; continuous ``sddot``; not with ``smooth``; its
+    report is ``summary["timing"]["jerk"]``). The GIL is released while solving.
 
     Raises ``RetimeError`` naming the option or the summary field, ``TaskError`` /
     ``RobotError`` for the task, ``DynamicsError`` for a singular path,
