@@ -24,6 +24,7 @@ mod charts;
 mod columns;
 mod compare;
 mod energy_time;
+pub(crate) mod jerk;
 mod plot;
 mod straight;
 mod table;

@@ -47,6 +47,19 @@ enum Task {
         #[arg(long, value_name = "N", default_value_t = 0)]
         seeds: u64,
     },
+    /// Plot l̈ and the leg forces over t of a bang-bang re-timing beside a jerk-limited
+    /// one (two `stewart retime` output directories) into one SVG.
+    JerkFigure {
+        /// The bang-bang re-timing's directory.
+        #[arg(long, value_name = "DIR")]
+        bang: PathBuf,
+        /// The jerk-limited re-timing's directory (`stewart retime ... --jerk J`).
+        #[arg(long, value_name = "DIR")]
+        jerk: PathBuf,
+        /// Output SVG.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
     /// Run the PSO comparison example of `stewart-pso` (a child `cargo run --release`).
     PsoCompare {
         /// Pass `--quick` to the example.
@@ -127,6 +140,9 @@ fn main() -> ExitCode {
             update_reference,
             from_csv,
         }),
+        Task::JerkFigure { bang, jerk, out } => {
+            figures::jerk::run(&bang, &jerk, &out).map(|()| ExitCode::SUCCESS)
+        }
         Task::Figures { out, quick, seeds } => {
             figures::run(&figures::Options { out, quick, seeds })
         }
