@@ -130,6 +130,10 @@ enum Command {
         /// down just enough to keep the limits (default: the bang-bang optimum).
         #[arg(long)]
         smooth: Option<f64>,
+        /// Jerk-limited timing: the leg jerk limit, m/s^3 (continuous sddot; not with
+        /// --smooth).
+        #[arg(long)]
+        jerk: Option<f64>,
     },
 }
 
@@ -184,7 +188,8 @@ fn main() -> ExitCode {
             rate,
             grid,
             smooth,
-        } => retime::run(&plan_dir, &task, &out, rate, grid, smooth),
+            jerk,
+        } => retime::run(&plan_dir, &task, &out, rate, grid, smooth, jerk),
     };
     match result {
         Ok(code) => code,
