@@ -194,7 +194,15 @@ fn plan_one(name: &str, t: Task, robot: &Robot, factor: u32) -> Result<Run> {
     let clock = Instant::now();
     let plan = planner::plan(&problem, |_| {}).with_context(|| format!("planning {name}"))?;
     let wall_s = clock.elapsed().as_secs_f64();
-    let cost = plan.evaluation.pseudo_cost;
+    // Under `"timing": "time-optimal"` the time cost's pseudo-cost is the swarm's
+    // coarse-grid estimate of the optimal time; the plan's time is the final re-timing's
+    // (refined grid, RMS rating), which is what the reference holds.
+    let cost = match (&plan.timing, &problem.task().cost) {
+        (Some(r), planner::CostSpec::Time) => {
+            r.t_f_after + plan.evaluation.pseudo_cost - plan.evaluation.cost
+        }
+        _ => plan.evaluation.pseudo_cost,
+    };
     let (swarm_cost, refine_cost, refine_wall_s) =
         plan.refine.as_ref().map_or((cost, cost, 0.0), |r| {
             (r.cost_before, r.cost_after, r.wall_time_s)

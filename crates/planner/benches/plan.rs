@@ -1,12 +1,14 @@
-//! One full plan of the chapter's minimum-force task (constant orientation, `t_f = 20 s`)
-//! at the chapter's budget (40 particles × 350 iterations = 14 040 evaluations), and how
-//! its wall time grows with the number of control points and the Simpson resolution.
+//! One full plan of the shipped minimum-force task (`data/tasks/force-constant.json`:
+//! constant orientation, `t_f = 20 s`) with the planner's defaults (80 particles × 174
+//! iterations with the stagnation stop, multi-basin refinement, constraint-point rounds,
+//! dense check), and how its wall time grows with the number of control points and the
+//! Simpson resolution.
 //!
 //! ```text
 //! cargo bench -p stewart-planner --bench plan
 //! ```
-//! Evaluations per second = 14 040 / median (plus one evaluation per iteration for the
-//! progress report's feasibility flag).
+//! (The group was named `plan_force_constant_40x350` while the default swarm was the
+//! chapter's 40 × 350; docs/planner.md's older rows use that name.)
 #![allow(missing_docs)]
 
 use std::hint::black_box;
@@ -27,7 +29,7 @@ fn problem(control_points: usize, simpson_intervals: usize) -> Problem {
 }
 
 fn bench(c: &mut Criterion) {
-    let mut g = c.benchmark_group("plan_force_constant_40x350");
+    let mut g = c.benchmark_group("plan_force_constant_default");
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     for (cp, si) in [(8, 8), (10, 8), (14, 8), (8, 4), (8, 16)] {
         let p = problem(cp, si);
