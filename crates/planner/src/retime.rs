@@ -503,19 +503,22 @@ pub(crate) fn retime_with(
             // half the margin (as for the bang-bang timing above) and solve again.
             let js = loop {
                 let third = jerk::third_order(&grid, &points, limit * (1.0 - jerk::JERK_MARGIN));
-                let tpj = timing_problem(
-                    problem,
-                    &grid,
-                    &points,
-                    options.margin + jerk::JERK_EXTRA_MARGIN,
-                )?;
-                let js = topp::jerk::solve(
-                    &tpj,
-                    &third,
-                    &topp::Options::default(),
-                    &topp::jerk::JerkOptions::default(),
-                )
-                .map_err(timing_error)?;
+                let solve = |margin: f64| -> Result<_, RetimeError> {
+                    let tpj = timing_problem(problem, &grid, &points, margin)?;
+                    topp::jerk::solve(
+                        &tpj,
+                        &third,
+                        &topp::Options::default(),
+                        &topp::jerk::JerkOptions::default(),
+                    )
+                    .map_err(timing_error)
+                };
+                // The extra tightening, and the plain margin where a path has no timing
+                // under it (one that passes poses it must cross at speed can have a
+                // feasible band too narrow for 0.2 % less; the interval refinement and
+                // the rows' checks below still hold the limits).
+                let js = solve(options.margin + jerk::JERK_EXTRA_MARGIN)
+                    .or_else(|_| solve(options.margin))?;
                 let worst = interval_ratios(problem, &path, &js, INNER_SAMPLES);
                 let bad: Vec<usize> = (0..worst.len())
                     .filter(|&i| worst[i] > 1.0 - 0.5 * options.margin)

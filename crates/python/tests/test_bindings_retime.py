@@ -255,3 +255,19 @@ def test_gil_released_while_retiming(planned):
     longest_pause = float(np.diff(during).max())
     assert end - start > 0.05, "re-timing too short to tell"
     assert longest_pause < 0.5 * (end - start), (longest_pause, end - start)
+
+
+def test_jerk_limit_on_a_path_with_a_narrow_timing_band(planned):
+    """The fixture's path has no timing under the jerk solve's extra 0.2 % tightening (it
+    raised "no timing of this path exists" for every J); the solve then falls back to the
+    plain margin and the result is feasible, slower than the bang-bang optimum, and its
+    rows keep the jerk limit."""
+    bang = stewart.retime(planned["result"], planned["task"])
+    r = stewart.retime(planned["result"], planned["task"], jerk=20.0)
+    assert r.feasible
+    assert r.summary["t_f"] >= bang.summary["t_f"]
+    jerk = np.abs(np.diff(r.accelerations, axis=0) / np.diff(r.t)[:, None])
+    # The re-timing checks the same finite differences of its rows against J (and slows
+    # down until they pass); 1e-9 relative is rounding of the division only.
+    assert jerk.max() <= 20.0 * (1 + 1e-9), jerk.max()
+    assert r.summary["timing"]["jerk"]["limit"] == 20.0
