@@ -13,10 +13,7 @@
 
 use std::time::Instant;
 
-use dynamics::InverseDynamics;
-use dynamics::nalgebra::Vector6;
 use serde::Serialize;
-use spline::RestToRestSpline;
 
 use crate::Problem;
 use crate::check::{DenseCheck, check};
@@ -99,206 +96,6 @@ pub enum RetimeError {
         /// What is wrong.
         problem: String,
     },
-}
-
-/// The leg quantities along the path at one grid point.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct PathPoint {
-    /// Inverse dynamics at rest (`c`, lengths, det).
-    pub(crate) at_rest: InverseDynamics,
-    /// Force coefficient of `s̈`.
-    pub(crate) a: Vector6<f64>,
-    /// Force coefficient of `ṡ²`.
-    pub(crate) b: Vector6<f64>,
-    /// `l'(s)`.
-    pub(crate) dl: Vector6<f64>,
-    /// `l''(s)`.
-    pub(crate) ddl: Vector6<f64>,
-}
-
-/// The path of `decision` in the path parameter (`s ∈ [0, 1]`).
-pub(crate) fn path_of(problem: &Problem, decision: &[f64]) -> RestToRestSpline {
-    problem
-        .spline(decision)
-        .with_time(0.0, 1.0)
-        .expect("[0, 1] is a valid time range")
-}
-
-/// Pose, `x'(s)` and `x''(s)` in task space.
-pub(crate) fn geometry(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    s: f64,
-    buf: &mut [Vec<f64>; 3],
-) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
-    let [p, v, a] = buf;
-    path.position(s, p).expect("s in [0, 1]");
-    path.velocity(s, v).expect("s in [0, 1]");
-    path.acceleration(s, a).expect("s in [0, 1]");
-    problem.task_state(p, v, a)
-}
-
-/// The coefficients at one `s` (three inverse-dynamics calls).
-pub(crate) fn path_point(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    s: f64,
-    buf: &mut [Vec<f64>; 3],
-) -> Result<PathPoint, RetimeError> {
-    path_point_with_kinematics(problem, path, s, buf, &mut dynamics::Kinematics::default())
-}
-
-/// [`path_point`] that also hands back the kinematics at the pose in `kin` (for the
-/// machine limits, without computing them again).
-pub(crate) fn path_point_with_kinematics(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    s: f64,
-    buf: &mut [Vec<f64>; 3],
-    kin: &mut dynamics::Kinematics,
-) -> Result<PathPoint, RetimeError> {
-    let (x, dx, ddx) = geometry(problem, path, s, buf);
-    let robot = problem.robot();
-    let z = Vector6::zeros();
-    let fail = |source| RetimeError::Singular { s, source };
-    let rest = robot
-        .inverse_dynamics_with_kinematics(&x, &z, &z, kin)
-        .map_err(fail)?;
-    let accel = robot.inverse_dynamics(&x, &z, &dx).map_err(fail)?;
-    let speed = robot.inverse_dynamics(&x, &dx, &ddx).map_err(fail)?;
-    Ok(PathPoint {
-        a: accel.forces - rest.forces,
-        b: speed.forces - rest.forces,
-        dl: speed.rates,
-        ddl: speed.accelerations,
-        at_rest: rest,
-    })
-}
-
-/// Constraints per grid point: `l̈_1..l̈_6`, then `f_1..f_6`.
-pub(crate) const CONSTRAINTS_PER_POINT: usize = 12;
-
-/// The name of constraint `k` (for error messages).
-pub(crate) fn constraint_name(k: usize) -> String {
-    if k < 6 {
-        format!("lddot_max of leg {}", k + 1)
-    } else {
-        format!("f_max of leg {}", k - 5)
-    }
-}
-
-/// Append point `pt`'s constraints and speed bound with the limits tightened by `margin`.
-pub(crate) fn push_constraints(
-    problem: &Problem,
-    pt: &PathPoint,
-    margin: f64,
-    cons: &mut Vec<topp::Constraint>,
-    x_max: &mut Vec<f64>,
-) {
-    let lim = problem.task().limits;
-    let (ldd, fm, ld) = (
-        lim.lddot_max * (1.0 - margin),
-        lim.f_max * (1.0 - margin),
-        lim.ldot_max * (1.0 - margin),
-    );
-    for i in 0..6 {
-        cons.push(topp::Constraint {
-            a: pt.dl[i],
-            b: pt.ddl[i],
-            c: 0.0,
-            lo: -ldd,
-            hi: ldd,
-        });
-    }
-    for i in 0..6 {
-        // With actuator data, the envelope's conservative bound (crate::actuation).
-        let fm = crate::actuation::retime_force_limit(problem.robot(), i, fm, ld);
-        cons.push(topp::Constraint {
-            a: pt.a[i],
-            b: pt.b[i],
-            c: pt.at_rest.forces[i],
-            lo: -fm,
-            hi: fm,
-        });
-    }
-    x_max.push(
-        (0..6)
-            .map(|i| topp::speed_bound(pt.dl[i], ld))
-            .fold(f64::INFINITY, f64::min),
-    );
-}
-
-/// Turn a `topp` error into one naming the leg limit.
-pub(crate) fn timing_error(e: topp::ToppError) -> RetimeError {
-    let name = |src: &topp::Source| match src {
-        topp::Source::Constraint { k, point } => {
-            format!("{} (grid point {point})", constraint_name(*k))
-        }
-        topp::Source::SpeedLimit { point } => format!("ldot_max (grid point {point})"),
-        other => other.to_string(),
-    };
-    let text = match &e {
-        topp::ToppError::Infeasible {
-            index,
-            s,
-            reason: topp::Conflict::Pair { upper, lower },
-        } => format!(
-            "no timing of this path exists: at s = {s:.6} (grid point {index}) {} and {} cannot both hold",
-            name(upper),
-            name(lower)
-        ),
-        topp::ToppError::Infeasible {
-            index,
-            s,
-            reason: topp::Conflict::Static { source, value, .. },
-        } => format!(
-            "no timing of this path exists: at s = {s:.6} (grid point {index}) {} is {value:.1} whatever the motion",
-            name(source)
-        ),
-        other => format!("no timing of this path exists: {other}"),
-    };
-    RetimeError::Timing(text)
-}
-
-/// The leg quantities of a path on `n` equal intervals of `s`.
-pub(crate) fn uniform_points(
-    problem: &Problem,
-    path: &RestToRestSpline,
-    n: usize,
-) -> Result<(Vec<f64>, Vec<PathPoint>), RetimeError> {
-    let grid: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
-    let d = problem.dim();
-    let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
-    let points = grid
-        .iter()
-        .map(|&s| path_point(problem, path, s, &mut buf))
-        .collect::<Result<_, _>>()?;
-    Ok((grid, points))
-}
-
-/// The timing problem of the path points on `grid`.
-pub(crate) fn timing_problem(
-    problem: &Problem,
-    grid: &[f64],
-    points: &[PathPoint],
-    margin: f64,
-) -> Result<topp::Problem, RetimeError> {
-    timing_problem_with(problem, grid, points, |_| margin)
-}
-
-/// [`timing_problem`] with a margin per grid point (`margin(j)` for point `j`).
-pub(crate) fn timing_problem_with(
-    problem: &Problem,
-    grid: &[f64],
-    points: &[PathPoint],
-    margin: impl Fn(usize) -> f64,
-) -> Result<topp::Problem, RetimeError> {
-    let mut cons = Vec::with_capacity(points.len() * CONSTRAINTS_PER_POINT);
-    let mut x_max = Vec::with_capacity(points.len());
-    for (j, pt) in points.iter().enumerate() {
-        push_constraints(problem, pt, margin(j), &mut cons, &mut x_max);
-    }
-    topp::Problem::new(grid.to_vec(), cons, x_max).map_err(timing_error)
 }
 
 /// Worst ratio of each limited quantity to its (true) limit found by sub-sampling every
@@ -762,6 +559,11 @@ const INNER_SAMPLES: usize = 3;
 /// Rounds of halving the intervals that exceed the limits inside.
 const MAX_REFINEMENTS: usize = 8;
 
+mod path;
+pub(crate) use path::{
+    CONSTRAINTS_PER_POINT, PathPoint, constraint_name, geometry, path_of, path_point,
+    path_point_with_kinematics, timing_error, timing_problem, timing_problem_with, uniform_points,
+};
 mod report;
 mod sampling;
 pub use report::{ThermalReport, TimingCandidate, TimingReport};
