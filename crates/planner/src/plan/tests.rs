@@ -137,15 +137,8 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
             ),
         )
     };
-    let stage = |p: &Problem, threads: usize| {
-        let mut settings = p.task().optimizer.clone();
-        settings.seed = p.task().seed;
-        in_pool(threads, || {
-            global_stage(p, &settings, p.straight_line_guess(), pso::NoObserver).unwrap()
-        })
-    };
     let off = task(0);
-    let single = stage(&off, 1);
+    let single = global_stage_on(&off, 1);
     assert!(single.starts.is_empty(), "off: no per-start report");
     // Off is exactly the stage before restarts existed: one swarm, its best (and its
     // other distinct optima, `search.basins`) refined.
@@ -167,7 +160,7 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
     );
 
     let on = task(3);
-    let multi = stage(&on, 1);
+    let multi = global_stage_on(&on, 1);
     assert!(
         multi.starts.len() >= 2,
         "the saved iterations must buy a restart"
@@ -195,7 +188,7 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
         .map(|s| s.best)
         .fold(f64::INFINITY, f64::min);
     assert!(on.evaluate(&multi.refined).pseudo_cost <= best);
-    let two = stage(&on, 2);
+    let two = global_stage_on(&on, 2);
     assert_eq!(two.starts, multi.starts, "same starts on 2 threads");
     assert_eq!(
         two.refined, multi.refined,
@@ -251,15 +244,8 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
             ),
         )
     };
-    let stage = |p: &Problem, threads: usize| {
-        let mut settings = p.task().optimizer.clone();
-        settings.seed = p.task().seed;
-        in_pool(threads, || {
-            global_stage(p, &settings, p.straight_line_guess(), pso::NoObserver).unwrap()
-        })
-    };
     let one = task(1);
-    let single = stage(&one, 1);
+    let single = global_stage_on(&one, 1);
     let r1 = single.refine.clone().expect("refine is on");
     assert!(
         r1.basins.is_empty() && r1.basin.is_none(),
@@ -267,7 +253,7 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
     );
 
     let three = task(3);
-    let multi = stage(&three, 1);
+    let multi = global_stage_on(&three, 1);
     let r3 = multi.refine.clone().expect("refine is on");
     assert_eq!(
         r3.basins.len(),
@@ -301,7 +287,7 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
         assert!(lowest <= r1.cost_after, "never worse than one basin");
     }
 
-    let two = stage(&three, 2);
+    let two = global_stage_on(&three, 2);
     assert_eq!(
         two.refined, multi.refined,
         "same refined point on 2 threads"
@@ -309,4 +295,14 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
     let r3_two = two.refine.expect("refine is on");
     assert_eq!(r3_two.basins, r3.basins, "same basins on 2 threads");
     assert_eq!(r3_two.basin, r3.basin);
+}
+
+/// The global stage of `p` with its task's optimizer settings and seed, from the
+/// straight-line guess, on a pool of `threads` threads (the restarts and basins tests).
+fn global_stage_on(p: &Problem, threads: usize) -> GlobalOutcome {
+    let mut settings = p.task().optimizer.clone();
+    settings.seed = p.task().seed;
+    in_pool(threads, || {
+        global_stage(p, &settings, p.straight_line_guess(), pso::NoObserver).unwrap()
+    })
 }
