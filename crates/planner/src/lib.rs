@@ -18,6 +18,7 @@ mod atomic;
 mod basins;
 mod check;
 mod constraints;
+mod dominance;
 mod machine;
 mod plan;
 mod problem;
@@ -34,6 +35,7 @@ pub use actuation::ActuatorCheck;
 pub use atomic::write_atomic;
 pub use check::{DenseCheck, Extreme, Margins, NEAR_ZERO_DET_FRACTION, check, sample};
 pub use constraints::{DetRefined, refine_det};
+pub use dominance::DominanceReport;
 pub use machine::{
     INTERFERENCE_MARGIN_FACTOR, INTERFERENCE_TOLERANCE, INTERFERENCE_WEIGHT, InterferenceCheck,
     JOINT_LIMIT_WEIGHT, JointWorst, JointsCheck,

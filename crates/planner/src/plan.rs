@@ -41,6 +41,8 @@ pub struct Plan {
     pub constraint_rounds: crate::rounds::RoundsReport,
     /// What the local refinement after the swarm did (`None` with `"refine": false`).
     pub refine: Option<crate::RefineReport>,
+    /// Under `dominate_uniform`: the two plans compared and the one kept (`dominance.rs`).
+    pub dominance: Option<crate::DominanceReport>,
 }
 
 /// Optimiser statistics for the summary.
@@ -129,8 +131,22 @@ pub fn plan(problem: &Problem, progress: impl FnMut(&Progress)) -> Result<Plan, 
 /// As [`plan`].
 pub fn plan_with_stop(
     problem: &Problem,
+    progress: impl FnMut(&Progress),
+    stop: &AtomicBool,
+) -> Result<Option<Plan>, pso::PsoError> {
+    if crate::dominance::requested(problem) {
+        return crate::dominance::plan(problem, progress, stop);
+    }
+    plan_from(problem, progress, stop, problem.straight_line_guess())
+}
+
+/// [`plan_with_stop`] with `guess` as the swarm's particle 0 (the straight line, or
+/// under `dominate_uniform` the uniform-clock plan's decision).
+pub(crate) fn plan_from(
+    problem: &Problem,
     mut progress: impl FnMut(&Progress),
     stop: &AtomicBool,
+    guess: Vec<f64>,
 ) -> Result<Option<Plan>, pso::PsoError> {
     let stopped = || stop.load(Ordering::Relaxed);
     let start = Instant::now();
@@ -138,7 +154,6 @@ pub fn plan_with_stop(
     settings.seed = problem.task().seed;
     settings.record_history = true;
     let max_iterations = settings.max_iterations;
-    let guess = problem.straight_line_guess();
     // The progress report's feasibility flag of the best point, evaluated again only when
     // the best point moved (most iterations keep it): one serial evaluation per iteration
     // otherwise.
@@ -254,6 +269,7 @@ pub fn plan_with_stop(
         control_points,
         timing,
         refine,
+        dominance: None,
     }))
 }
 
@@ -465,6 +481,10 @@ pub struct Summary {
     /// The local refinement stage (absent with `"refine": false`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refine: Option<crate::RefineReport>,
+    /// Under `dominate_uniform`: the uniform-clock and time-optimal plans compared and the
+    /// one kept (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dominance: Option<crate::DominanceReport>,
 }
 
 impl Plan {
@@ -506,6 +526,7 @@ impl Plan {
             on_bound: self.on_bound.clone(),
             constraint_rounds: self.constraint_rounds.clone(),
             refine: self.refine.clone(),
+            dominance: self.dominance.clone(),
         }
     }
 }

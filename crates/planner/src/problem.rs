@@ -56,6 +56,9 @@ pub struct ViolationCounts {
     /// Violated (segment, pair of legs) interference checks (robots with leg radii only).
     #[serde(skip_serializing_if = "is_zero")]
     pub interference: usize,
+    /// Travel time or energy above the uniform-clock plan's (`dominate_uniform` only).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub dominance: usize,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -115,6 +118,9 @@ pub struct Problem {
     /// The margin at the constraint points (see [`Problem::with_constraint_points`]).
     point_margin: f64,
     energy: EnergyDefinition,
+    /// The bound of `{"time-optimal": {"dominate_uniform": true}}` (`dominance.rs`):
+    /// `None` otherwise.
+    dominance: Option<crate::dominance::Bound>,
 }
 
 impl Problem {
@@ -277,6 +283,7 @@ impl Problem {
             end_extremes,
             point_margin: task_point_margin,
             energy,
+            dominance: None,
         })
     }
 
@@ -392,6 +399,28 @@ impl Problem {
         p.points = points.into_iter().map(|s| s.clamp(0.0, 1.0)).collect();
         p.point_margin = margin.clamp(0.0, 0.49);
         p
+    }
+
+    /// The same problem with the bound of `dominate_uniform` (`dominance.rs`): the swarm
+    /// prices a travel time or energy above the bound's, and the final timing must meet
+    /// it on the dense check.
+    pub(crate) fn with_dominance(&self, bound: crate::dominance::Bound) -> Problem {
+        let mut p = self.clone();
+        p.dominance = Some(bound);
+        p
+    }
+
+    /// The same problem under the uniform clock (the timing is the only difference).
+    pub(crate) fn with_uniform_clock(&self) -> Problem {
+        let mut p = self.clone();
+        p.task.timing = crate::TimingSpec::Uniform;
+        p.dominance = None;
+        p
+    }
+
+    /// The bound of `dominate_uniform`, once the uniform-clock plan is known.
+    pub(crate) fn dominance(&self) -> Option<&crate::dominance::Bound> {
+        self.dominance.as_ref()
     }
 
     /// The limits `[l_min, l_max, l̇_max, l̈_max, f_max]` tightened by the margin `m` (a

@@ -406,10 +406,13 @@ impl SearchSpec {
     /// of ten (seed 9 of `time-optimal.json`) with a final timing above the actuators' RMS
     /// rating, which the constraint-point rounds cannot repair (an integral, not a limit
     /// at an instant), while the margin box planned all ten feasible (docs/planner.md),
-    /// so the default stays `"margin"` there.
+    /// so the default stays `"margin"` there (but for `dominate_uniform`, whose plan starts
+    /// from the uniform-clock plan and so searches its box).
     pub fn resolved(&self, timing: &crate::TimingSpec) -> SearchBox {
         match (self.kind, timing) {
             (Some(k), _) => k,
+            // `dominate_uniform` searches the box of the uniform-clock plan it must beat.
+            (None, crate::TimingSpec::TimeOptimal(o)) if o.dominate_uniform => SearchBox::Workspace,
             (None, crate::TimingSpec::TimeOptimal(_)) => SearchBox::Margin,
             (None, crate::TimingSpec::Uniform) => SearchBox::Workspace,
         }

@@ -69,6 +69,14 @@ pub struct TimeOptimalOptions {
     /// Levels of `ṡ²` per grid point of the final re-timing's RMS dynamic programme
     /// (`retime/rms_dp.rs`); 0 = its default rule.
     pub rms_levels: usize,
+    /// Mixed cost: plan the uniform-clock plan first and return a plan no worse than it in
+    /// both travel time and energy (`dominance.rs`). Not written when off.
+    #[serde(skip_serializing_if = "is_false")]
+    pub dominate_uniform: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// How the swarm prices the RMS (thermal) rating under the time cost.
@@ -114,6 +122,7 @@ impl Default for TimeOptimalOptions {
             mixed_grid: DEFAULT_MIXED_GRID,
             swarm_rms: SwarmRms::default(),
             rms_levels: 0,
+            dominate_uniform: false,
         }
     }
 }
@@ -193,6 +202,17 @@ pub(crate) fn validate(task: &Task) -> Result<(), TaskError> {
             ),
         ));
     }
+    if o.dominate_uniform {
+        match task.cost {
+            CostSpec::Mixed { mu, .. } if mu > 0.0 && mu < 1.0 => {}
+            _ => {
+                return Err(invalid(
+                    "timing.time-optimal.dominate_uniform",
+                    "applies to the mixed cost with 0 < mu < 1 (the time and energy it compares are the mixed cost's two terms)",
+                ));
+            }
+        }
+    }
     if let Some(w) = o.smooth {
         if !(w > 0.0 && w <= 0.5) {
             return Err(invalid(
@@ -227,10 +247,15 @@ pub(crate) fn validate(task: &Task) -> Result<(), TaskError> {
 /// docs).
 pub(crate) fn evaluate(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> Evaluation {
     let optimal = evaluate_optimal(problem, decision, o);
-    if uniform_is_better(problem, decision, &optimal) {
-        return problem.evaluate_uniform(decision);
+    let mut e = if uniform_is_better(problem, decision, &optimal) {
+        problem.evaluate_uniform(decision)
+    } else {
+        optimal
+    };
+    if let Some(bound) = problem.dominance() {
+        crate::dominance::price(problem, bound, &mut e);
     }
-    optimal
+    e
 }
 
 /// Under the mixed cost: does the uniform clock at the decision's `t_f` price lower than
@@ -472,9 +497,9 @@ fn integrals(sol: &topp::Solution, points: &[PathPoint], kappa: f64) -> (f64, f6
 }
 
 mod final_plan;
-pub(crate) use final_plan::{Clock, final_rows, rounds_check};
+pub(crate) use final_plan::{Clock, dense_energy, final_rows, rounds_check};
 #[cfg(test)]
-use final_plan::{dense_cost, dense_energy, mixed_timing};
+use final_plan::{dense_cost, mixed_timing};
 pub(crate) mod mixed;
 #[cfg(test)]
 mod tests;

@@ -156,7 +156,8 @@ fn final_rows_with_clock(problem: &Problem, decision: &[f64]) -> Option<ClockedR
 /// The mixed cost's final timing: of the uniform clock at the requested `t_f`, the
 /// slowed optimal timing and the mixed-cost-optimal timing (`mixed.rs`), the one with the
 /// lowest cost on the dense check's rows among those that pass it (by the swarm's rule,
-/// [`uniform_is_better`], if none does). `None` = the uniform clock.
+/// [`uniform_is_better`], if none does; under `dominate_uniform` those no worse than the
+/// uniform-clock plan first). `None` = the uniform clock.
 fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> Option<ClockedRows> {
     let (rows_u, check_u) = crate::rounds::dense_check(problem, decision);
     let tf_u = problem.travel_time(decision);
@@ -170,9 +171,18 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
                 feasible: check.feasible,
             }
         };
+    // Under `dominate_uniform` a candidate no slower and no costlier in energy than the
+    // uniform-clock plan beats any that is not (`dominance.rs`); the cost decides among
+    // equals. Without it every candidate dominates.
+    let key = |e: &retime::TimingCandidate| {
+        (
+            !crate::dominance::dominates(problem, e.t_f, e.energy_j),
+            e.cost,
+        )
+    };
     let mut compared = vec![entry("uniform", &rows_u, &check_u)];
-    let mut best: Option<(f64, Option<(retime::Retimed, retime::TimingReport)>)> =
-        check_u.feasible.then(|| (compared[0].cost, None));
+    let mut best: Option<((bool, f64), Option<Candidate>)> =
+        check_u.feasible.then(|| (key(&compared[0]), None));
     let candidates = [
         ("slowed time-optimal", finish(problem, decision, o).ok()),
         (
@@ -188,13 +198,13 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
         let Some(mut c) = c else { continue };
         crate::constraints::apply_det_refinement(problem, decision, &mut c.0.check);
         let e = entry(name, &c.0.rows, &c.0.check);
-        let cost = e.cost;
+        let k = key(&e);
         compared.push(e);
         if !c.0.check.feasible {
             continue;
         }
-        if best.as_ref().is_none_or(|b| cost < b.0) {
-            best = Some((cost, Some(c)));
+        if best.as_ref().is_none_or(|b| k < b.0) {
+            best = Some((k, Some(c)));
         }
     }
     let best = best.map(|(c, r)| {
@@ -229,6 +239,9 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
         (rows, check, Some(report), clock)
     })
 }
+
+/// A re-timing of the final path and its report.
+type Candidate = (retime::Retimed, retime::TimingReport);
 
 /// The mixed cost `μλ·T + (1 − μ)·E` of sampled rows (trapezoid in time; electrical
 /// energy from the dense actuator check).

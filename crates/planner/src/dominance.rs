@@ -1,0 +1,183 @@
+//! `{"timing": {"time-optimal": {"dominate_uniform": true}}}` (issue 10, mixed tasks): a
+//! plan no worse than the uniform-clock plan in both travel time and energy.
+//!
+//! The mixed cost `μλ·T + (1 − μ)E` weighs time against energy, and under the
+//! time-optimal option the swarm buys time with energy wherever the front allows (at
+//! μ = 0.6 one second is worth 345 J): the option's plans are faster and cheaper in the
+//! mixed cost, but may spend more energy than the uniform clock's. With this key the
+//! planner
+//! 1. plans the task under the uniform clock (the plan the task gives without the
+//!    option, same seed and settings, in the same search box);
+//! 2. plans it again under the option from that plan's decision (particle 0), with the
+//!    mixed cost plus a graded penalty for a travel time or an energy above the first
+//!    plan's (the swarm's estimates of both, [`price`]);
+//! 3. keeps the second plan if it passes the dense check with a travel time and an energy
+//!    (of the dense rows, the final timing's comparison among its candidates included)
+//!    no greater than the first plan's; otherwise the first plan.
+//!
+//! So the result never spends more time or energy than the uniform-clock plan, and is
+//! the cheapest in the mixed cost that the search found among the plans that do not.
+//! It costs two plans.
+
+use std::sync::atomic::AtomicBool;
+
+use serde::Serialize;
+
+use crate::problem::{Evaluation, penalty, pseudo_cost_of};
+use crate::task::{CostSpec, EnergyDefinition};
+use crate::{Plan, Problem, Progress, TimingSpec};
+
+/// The uniform-clock plan's travel time and energy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Bound {
+    /// The swarm's estimate of its travel time (its decision evaluated at the nodes), s.
+    pub(crate) swarm_t_f: f64,
+    /// The swarm's estimate of its energy (the task's definition), J.
+    pub(crate) swarm_energy: f64,
+    /// Its travel time, s.
+    pub(crate) t_f: f64,
+    /// Its energy on its dense check, J.
+    pub(crate) energy: f64,
+}
+
+/// What `dominate_uniform` compared and kept (`summary.json` `dominance`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DominanceReport {
+    /// The uniform-clock plan's travel time, s.
+    pub uniform_t_f: f64,
+    /// Its energy on the dense check (the task's definition), J.
+    pub uniform_energy_j: f64,
+    /// Its mixed cost `μλ·T + (1 − μ)E` of those two.
+    pub uniform_cost: f64,
+    /// Whether it passed its dense check.
+    pub uniform_feasible: bool,
+    /// The time-optimal plan's travel time, s.
+    pub option_t_f: f64,
+    /// Its energy on the dense check, J.
+    pub option_energy_j: f64,
+    /// Its mixed cost.
+    pub option_cost: f64,
+    /// Whether it passed its dense check.
+    pub option_feasible: bool,
+    /// `"time-optimal"` (the second plan: feasible, no slower and no more energy) or
+    /// `"uniform clock"` (the first plan).
+    pub kept: String,
+}
+
+/// Whether the task asks for it.
+pub(crate) fn requested(problem: &Problem) -> bool {
+    matches!(problem.task().timing, TimingSpec::TimeOptimal(o) if o.dominate_uniform)
+        && problem.dominance().is_none()
+}
+
+/// The energy of the task's definition in an evaluation.
+fn energy_of(problem: &Problem, e: &Evaluation) -> f64 {
+    match problem.energy_definition() {
+        EnergyDefinition::Mechanical => e.actuator_energy,
+        EnergyDefinition::Literal => e.literal_energy,
+        EnergyDefinition::Electrical => e.electrical_energy.unwrap_or(f64::NAN),
+    }
+}
+
+/// Add the penalty for a travel time or an energy above the bound's swarm estimates
+/// (graded like a limit: 1 % above costs the force weight), counted in
+/// `violations.dominance`.
+pub(crate) fn price(problem: &Problem, bound: &Bound, e: &mut Evaluation) {
+    let task = problem.task();
+    let (style, w) = (task.penalty.style, task.penalty.weights[4]);
+    let mut count = 0;
+    let p = penalty(
+        style,
+        w,
+        e.travel_time - bound.swarm_t_f,
+        bound.swarm_t_f,
+        &mut count,
+    ) + penalty(
+        style,
+        w,
+        energy_of(problem, e) - bound.swarm_energy,
+        bound.swarm_energy.abs(),
+        &mut count,
+    );
+    if count > 0 {
+        e.violations.dominance += count;
+        e.penalty += p;
+        e.pseudo_cost = pseudo_cost_of(e.pseudo_cost + p);
+    }
+}
+
+/// Whether a final timing with this travel time and energy is no worse than the bound.
+pub(crate) fn dominates(problem: &Problem, t_f: f64, energy: f64) -> bool {
+    problem
+        .dominance()
+        .is_none_or(|b| t_f <= b.t_f && energy <= b.energy)
+}
+
+/// Travel time, energy and mixed cost of a plan on its rows and dense check.
+fn measured(problem: &Problem, plan: &Plan) -> (f64, f64, f64) {
+    let t = plan.rows.last().map_or(0.0, |r| r.row.t) - plan.rows.first().map_or(0.0, |r| r.row.t);
+    let e = crate::timing::dense_energy(problem, &plan.rows, &plan.check);
+    (t, e, mixed_cost(problem, t, e))
+}
+
+fn mixed_cost(problem: &Problem, t: f64, e: f64) -> f64 {
+    match problem.task().cost {
+        CostSpec::Mixed { mu, .. } => mu * problem.lambda() * t + (1.0 - mu) * e,
+        _ => f64::NAN,
+    }
+}
+
+/// The two plans and the choice (module docs). `Ok(None)` when stopped.
+pub(crate) fn plan(
+    problem: &Problem,
+    mut progress: impl FnMut(&Progress),
+    stop: &AtomicBool,
+) -> Result<Option<Plan>, pso::PsoError> {
+    let uniform = problem.with_uniform_clock();
+    let Some(first) =
+        crate::plan::plan_from(&uniform, &mut progress, stop, uniform.straight_line_guess())?
+    else {
+        return Ok(None);
+    };
+    let swarm = uniform.evaluate(&first.decision);
+    // The dense reference: the uniform clock's rows of the first plan (their energy is the
+    // dense check's, the same measure the final timing compares its candidates by).
+    let (t_u, e_u, cost_u) = measured(&uniform, &first);
+    let bound = Bound {
+        swarm_t_f: swarm.travel_time,
+        swarm_energy: energy_of(&uniform, &swarm),
+        t_f: t_u,
+        energy: e_u,
+    };
+    let option = problem.with_dominance(bound);
+    let Some(mut second) =
+        crate::plan::plan_from(&option, &mut progress, stop, first.decision.clone())?
+    else {
+        return Ok(None);
+    };
+    let (t_o, e_o, cost_o) = measured(&option, &second);
+    let keep_second = second.check.feasible && dominates(&option, t_o, e_o);
+    let mut report = DominanceReport {
+        uniform_t_f: t_u,
+        uniform_energy_j: e_u,
+        uniform_cost: cost_u,
+        uniform_feasible: first.check.feasible,
+        option_t_f: t_o,
+        option_energy_j: e_o,
+        option_cost: cost_o,
+        option_feasible: second.check.feasible,
+        kept: "time-optimal".into(),
+    };
+    if keep_second {
+        second.dominance = Some(report);
+        Ok(Some(second))
+    } else {
+        report.kept = "uniform clock".into();
+        let mut first = first;
+        first.dominance = Some(report);
+        Ok(Some(first))
+    }
+}
+
+#[cfg(test)]
+mod tests;
