@@ -11,8 +11,12 @@
 //! 2. plans it again under the option from that plan's decision (particle 0), with the
 //!    mixed cost plus a graded penalty for a travel time or an energy above the first
 //!    plan's (the swarm's estimates of both, [`price`]);
-//! 3. keeps the second plan if it passes the dense check with a travel time and an energy
-//!    (of the dense rows, the final timing's comparison among its candidates included)
+//! 3. times the second plan's final path with the candidates of the mixed cost (uniform
+//!    clock, slowed optimum, mixed-cost optimum), preferring those no worse than the
+//!    first plan on their dense rows; where none is, the mixed-cost programme again with
+//!    less weight on time (bisected over [`BISECTION_STEPS`] steps, the cheapest
+//!    dominating member kept), as the bound in energy is what a high μ presses against;
+//! 4. keeps the second plan if it passes the dense check with a travel time and an energy
 //!    no greater than the first plan's; otherwise the first plan.
 //!
 //! So the result never spends more time or energy than the uniform-clock plan, and is
@@ -26,6 +30,10 @@ use serde::Serialize;
 use crate::problem::{Evaluation, penalty, pseudo_cost_of};
 use crate::task::{CostSpec, EnergyDefinition};
 use crate::{Plan, Problem, Progress, TimingSpec};
+
+/// Bisection steps of the final timing's weight on time where no candidate dominates
+/// (`timing/final_plan.rs`): each one dynamic programme and a dense check.
+pub(crate) const BISECTION_STEPS: usize = 4;
 
 /// The uniform-clock plan's travel time and energy.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -207,6 +207,41 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
             best = Some((k, Some(c)));
         }
     }
+    // Under `dominate_uniform`, where no candidate passing the dense check is no worse
+    // than the uniform-clock plan (at high μ the mixed-cost optimum buys time with a
+    // little more energy than the bound allows): the same programme with less weight on
+    // time, bisected, the cheapest dominating member kept (`dominance.rs`).
+    let dp_allowed = o.mixed_levels > 0 && o.smooth.is_none() && o.jerk.is_none();
+    if let (Some(_), CostSpec::Mixed { mu, .. }, true) =
+        (problem.dominance(), problem.task().cost, dp_allowed)
+        && best.as_ref().is_none_or(|b| b.0.0)
+    {
+        let (mut lo, mut hi) = (0.0, mu);
+        for _ in 0..crate::dominance::BISECTION_STEPS {
+            let m = 0.5 * (lo + hi);
+            let Ok(mut c) =
+                mixed_timing_weighted(problem, decision, o, m * problem.lambda(), 1.0 - m)
+            else {
+                hi = m;
+                continue;
+            };
+            crate::constraints::apply_det_refinement(problem, decision, &mut c.0.check);
+            c.1.method = format!(
+                "mixed-cost optimal at mu {m:.4} (dynamic programming, energy bound of dominate_uniform)"
+            );
+            let e = entry("mixed-cost optimal (dominance)", &c.0.rows, &c.0.check);
+            let k = key(&e);
+            compared.push(e);
+            if c.0.check.feasible && !k.0 {
+                lo = m;
+                if best.as_ref().is_none_or(|b| k < b.0) {
+                    best = Some((k, Some(c)));
+                }
+            } else {
+                hi = m;
+            }
+        }
+    }
     let best = best.map(|(c, r)| {
         (
             c,
@@ -289,6 +324,21 @@ pub(crate) fn mixed_timing(
     decision: &[f64],
     o: &TimeOptimalOptions,
 ) -> Result<(retime::Retimed, retime::TimingReport), retime::RetimeError> {
+    let (mu, lambda) = match problem.task().cost {
+        CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
+        _ => (1.0, 1.0),
+    };
+    mixed_timing_weighted(problem, decision, o, mu * lambda, 1.0 - mu)
+}
+
+/// [`mixed_timing`] minimising `w_t·T + w_e·E` instead of the task's mixed cost.
+fn mixed_timing_weighted(
+    problem: &Problem,
+    decision: &[f64],
+    o: &TimeOptimalOptions,
+    w_t: f64,
+    w_e: f64,
+) -> Result<(retime::Retimed, retime::TimingReport), retime::RetimeError> {
     let start = std::time::Instant::now();
     let path = retime::path_of(problem, decision);
     let (grid, points) = retime::uniform_points(problem, &path, o.mixed_grid)?;
@@ -298,15 +348,10 @@ pub(crate) fn mixed_timing(
     let setup_time_s = start.elapsed().as_secs_f64();
     let tf = problem.travel_time(decision);
     let levels = mixed::levels(&tp, &fastest, o.mixed_levels, &[1.0 / (tf * tf)]);
-    let (mu, lambda) = match problem.task().cost {
-        CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
-        _ => (1.0, 1.0),
-    };
     let solve = std::time::Instant::now();
-    let g =
-        mixed::optimal(problem, &tp, &points, &levels, mu * lambda, 1.0 - mu).ok_or_else(|| {
-            retime::RetimeError::Timing("no timing of this path on the levels of ṡ".into())
-        })?;
+    let g = mixed::optimal(problem, &tp, &points, &levels, w_t, w_e).ok_or_else(|| {
+        retime::RetimeError::Timing("no timing of this path on the levels of ṡ".into())
+    })?;
     let solve_time_s = solve.elapsed().as_secs_f64();
     let samples = problem.task().resolution.check_samples;
     let rate_hz = (samples - 1) as f64 / g.solution.total_time;

@@ -458,3 +458,50 @@ fn the_rms_aware_price_meets_the_rating_and_is_never_below_the_pure_optimum() {
         e_cap.pseudo_cost.to_bits()
     );
 }
+
+#[test]
+fn under_an_energy_bound_the_final_timing_trades_time_for_energy_until_it_meets_it() {
+    let p = problem(
+        r#", "cost": {"mixed": {"mu": 0.8}}, "timing": {"time-optimal": {"mixed_grid": 60, "mixed_levels": 40, "final_grid": 200}},
+           "resolution": {"check_samples": 2001}"#,
+    );
+    let d = time_plan_path(5.0);
+    let (rows, check, _) = final_rows(&p, &d).unwrap();
+    assert!(check.feasible, "{:?}", check.violations);
+    let (t0, e0) = (rows.last().unwrap().row.t, dense_energy(&p, &rows, &check));
+    // A bound 0.3 % below the unbounded choice's energy and 18 % above its time. The
+    // requested t_f is 5 s, so the uniform clock and the slowed optimum break the time
+    // bound (on this path they take 5 s for 2 % less energy), the mixed-cost optimum
+    // (3.39 s) the energy bound: the bisection on the weight must meet both.
+    let bound = crate::dominance::Bound {
+        swarm_t_f: 100.0,
+        swarm_energy: e0,
+        t_f: 1.18 * t0,
+        energy: e0 * 0.997,
+    };
+    let pb = p.with_dominance(bound);
+    let (rows, check, report) = final_rows(&pb, &d).unwrap();
+    let report = report.expect("a timed plan");
+    let bisected: Vec<_> = report
+        .candidates
+        .iter()
+        .filter(|c| c.timing == "mixed-cost optimal (dominance)")
+        .collect();
+    assert_eq!(bisected.len(), crate::dominance::BISECTION_STEPS);
+    let (t, e) = (rows.last().unwrap().row.t, dense_energy(&pb, &rows, &check));
+    assert!(
+        check.feasible && e <= bound.energy && t <= bound.t_f,
+        "{t} s, {e} J vs {bound:?}"
+    );
+    // Less weight on time: slower than the unbounded choice.
+    assert!(t > t0, "{t} s vs {t0} s");
+    // The kept one is the cheapest feasible candidate that meets the bound.
+    let cost = dense_cost(&pb, &rows, &check);
+    let meets = |c: &&crate::retime::TimingCandidate| {
+        c.feasible && c.energy_j <= bound.energy && c.t_f <= bound.t_f
+    };
+    assert!(report.candidates.iter().filter(meets).count() >= 1);
+    for c in report.candidates.iter().filter(meets) {
+        assert!(cost <= c.cost, "{cost} vs {c:?}");
+    }
+}
