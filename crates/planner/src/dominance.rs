@@ -67,8 +67,9 @@ pub struct DominanceReport {
     pub option_cost: f64,
     /// Whether it passed its dense check.
     pub option_feasible: bool,
-    /// `"time-optimal"` (the second plan: feasible, no slower and no more energy) or
-    /// `"uniform clock"` (the first plan).
+    /// `"option plan"` (the second plan: feasible, no slower and no more energy; its
+    /// final timing is whichever candidate won, `timing` absent where it is the uniform
+    /// clock on its path) or `"uniform-clock plan"` (the first plan).
     pub kept: String,
 }
 
@@ -174,13 +175,13 @@ pub(crate) fn plan(
         option_energy_j: e_o,
         option_cost: cost_o,
         option_feasible: second.check.feasible,
-        kept: "time-optimal".into(),
+        kept: "option plan".into(),
     };
     if keep_second {
         second.dominance = Some(report);
         Ok(Some(second))
     } else {
-        report.kept = "uniform clock".into();
+        report.kept = "uniform-clock plan".into();
         let mut first = first;
         first.dominance = Some(report);
         Ok(Some(first))

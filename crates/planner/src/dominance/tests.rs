@@ -134,11 +134,11 @@ fn the_plan_is_never_slower_nor_costlier_in_energy_than_the_uniform_clock_plan()
             "mu {mu}: {t} s, {e} J vs {t_u} s, {e_u} J"
         );
         match r.kept.as_str() {
-            "time-optimal" => {
-                assert!(got.check.feasible && got.timing.is_some());
+            "option plan" => {
+                assert!(got.check.feasible);
                 assert_eq!((r.option_t_f, r.option_energy_j), (t, e));
             }
-            "uniform clock" => {
+            "uniform-clock plan" => {
                 assert_eq!(got.decision, first.decision);
                 assert!(
                     !r.option_feasible || r.option_t_f > t_u || r.option_energy_j > e_u,
