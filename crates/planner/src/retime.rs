@@ -296,12 +296,39 @@ pub(crate) fn retime_with(
             let limit = options.jerk.unwrap_or(f64::INFINITY);
             let t = Instant::now();
             let mut rounds = 0;
+            // Where the bang-bang optimum breaks the actuators' RMS rating (an integral the
+            // jerk solve cannot hold), its RMS-limited DP timing caps ṡ² at every point
+            // (jerk.rs `rms_envelope`): the jerk-limited timing below it is then slowed
+            // far less by the exact thermal slow-down after it than the jerk-limited
+            // optimum would be (on the chapter machine's `time` path 1.59 → ≈1).
+            let envelope = if rms.dp
+                && options.slowdown == 1.0
+                && rms_dp::breaks_rating(problem.robot(), &solution, &points, options.margin)
+            {
+                let levels = rms
+                    .levels
+                    .unwrap_or_else(|| rms_dp::rms_dp_levels(points.len() - 1));
+                rms_dp::fastest_within_rms(
+                    problem,
+                    &tp,
+                    &solution,
+                    &points,
+                    options.margin,
+                    levels,
+                    rms_dp::REFINEMENTS,
+                )
+            } else {
+                None
+            };
             // Solve, then halve the intervals whose inside exceeds a limit by more than
             // half the margin (as for the bang-bang timing above) and solve again.
             let js = loop {
                 let third = jerk::third_order(&grid, &points, limit * (1.0 - jerk::JERK_MARGIN));
                 let solve = |margin: f64| -> Result<_, RetimeError> {
-                    let tpj = timing_problem(problem, &grid, &points, margin)?;
+                    let mut tpj = timing_problem(problem, &grid, &points, margin)?;
+                    if let Some(rt) = &envelope {
+                        tpj = jerk::rms_envelope(&tpj, rt).map_err(timing_error)?;
+                    }
                     topp::jerk::solve(
                         &tpj,
                         &third,
@@ -342,6 +369,9 @@ pub(crate) fn retime_with(
                 js.slowdown,
                 time,
                 jerk::grid_jerk(&js, &third),
+                envelope
+                    .as_ref()
+                    .map(|rt| rt.solution.total_time * rt.slowdown),
             ));
             let gs = js.grid_solution();
             jerk_solution = Some(js);
@@ -411,7 +441,16 @@ pub(crate) fn retime_with(
     let thermal_slowdown = slowdown / asked / rows_slowdown;
     let mut check = check(problem, &rows, failed);
     let jerk = jerk_pre.map(
-        |(limit, t_f_before, t_f_after, iterations, solver_slowdown, solve_time_s, grid)| {
+        |(
+            limit,
+            t_f_before,
+            t_f_after,
+            iterations,
+            solver_slowdown,
+            solve_time_s,
+            grid,
+            rms_envelope_t_f,
+        )| {
             let (max_leg_jerk_rows, max_lddot_step) = jerk::row_jerk(&rows);
             if max_leg_jerk_rows > limit {
                 check.feasible = false;
@@ -431,6 +470,7 @@ pub(crate) fn retime_with(
                 max_leg_jerk_grid: grid,
                 max_leg_jerk_rows,
                 max_lddot_step,
+                rms_envelope_t_f,
             }
         },
     );

@@ -63,6 +63,45 @@ pub struct JerkReport {
     pub max_leg_jerk_rows: f64,
     /// Largest `|Δl̈|` between consecutive written rows, m/s².
     pub max_lddot_step: f64,
+    /// Where the bang-bang optimum broke the actuators' RMS rating: the travel time of
+    /// the RMS-limited DP timing whose `ṡ²` capped the jerk-limited one's at every grid
+    /// point, s ([`rms_envelope`]; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rms_envelope_t_f: Option<f64>,
+}
+
+/// `tp` with `ṡ²` at every grid point capped by the RMS-limited DP timing `rt` (slowed by
+/// its residual factor), `ṡ²` of `rt` interpolated linearly in `s` between its grid
+/// points (exact for its constant `s̈` per interval) where `tp`'s grid is finer. A
+/// timing below that envelope everywhere is no faster anywhere than one that meets the
+/// rating, so its dynamic forces are no larger, and what is left of the rating the
+/// exact thermal slow-down after the solve takes care of.
+///
+/// # Errors
+/// As [`topp::Problem::new`] (unreachable for a problem that was valid).
+pub(crate) fn rms_envelope(
+    tp: &topp::Problem,
+    rt: &super::rms_dp::RmsTiming,
+) -> Result<topp::Problem, topp::ToppError> {
+    let sol = &rt.solution;
+    let k2 = 1.0 / (rt.slowdown * rt.slowdown);
+    let x_at = |s: f64| {
+        let n = sol.s.len();
+        let i = sol.s.partition_point(|&si| si <= s).clamp(1, n - 1) - 1;
+        let (s0, s1) = (sol.s[i], sol.s[i + 1]);
+        let w = ((s - s0) / (s1 - s0)).clamp(0.0, 1.0);
+        (sol.x[i] + w * (sol.x[i + 1] - sol.x[i])) * k2
+    };
+    let grid = tp.grid().to_vec();
+    let constraints = (0..grid.len())
+        .flat_map(|i| tp.constraints(i).iter().copied())
+        .collect();
+    let x_max = grid
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| tp.x_max(i).min(x_at(s)))
+        .collect();
+    topp::Problem::new(grid, constraints, x_max)
 }
 
 /// The third-order rows (one per leg per grid point) with the limit tightened by

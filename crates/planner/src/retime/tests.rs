@@ -558,3 +558,53 @@ fn jerk_limited_retiming_passes_the_dense_check_within_its_jerk_limit() {
     let bad = retime(&problem, &decision, &both).unwrap_err();
     assert!(bad.to_string().starts_with("jerk"), "{bad}");
 }
+
+#[test]
+fn under_a_binding_rms_rating_the_jerk_limited_timing_stays_below_the_rms_dp_timing() {
+    // 120 intervals keep the conic steps and the DP fast in a test build.
+    let base = RetimeOptions {
+        grid: 120,
+        rate_hz: 500.0,
+        ..small_options()
+    };
+    let (problem, decision, _, rating) = rated_at(0.97, &base);
+    let limit = 20.0;
+    let opts = RetimeOptions {
+        jerk: Some(limit),
+        ..base
+    };
+    let with = retime(&problem, &decision, &opts).unwrap();
+    // Without the RMS DP (the final plan's probe): no envelope, so the jerk-limited
+    // optimum slowed uniformly until it meets the rating, as before the envelope.
+    let without = retime_with(
+        &problem,
+        &decision,
+        &opts,
+        RmsStage {
+            dp: false,
+            levels: None,
+        },
+    )
+    .unwrap();
+    assert_eq!(without.jerk.unwrap().rms_envelope_t_f, None);
+    let rep = with.jerk.unwrap();
+    let t_env = rep
+        .rms_envelope_t_f
+        .expect("the rating binds the bang-bang optimum");
+    let (t, t0) = (
+        with.rows.last().unwrap().row.t,
+        without.rows.last().unwrap().row.t,
+    );
+    // Below the envelope at every grid point, so never faster than the DP timing (1e-5:
+    // the SCP's stopping tolerance); and faster than the uniformly slowed jerk optimum.
+    assert!(t >= t_env * (1.0 - 1e-5), "{t} < {t_env}");
+    assert!(t < t0, "{t} vs {t0}");
+    for r in [&with, &without] {
+        let a = r.check.actuator.as_ref().unwrap();
+        let worst = a.rms_force_n.iter().copied().fold(0.0, f64::max);
+        assert!(worst <= rating, "{worst} > {rating}");
+        let (rows_jerk, _) = jerk::row_jerk(&r.rows);
+        assert!(rows_jerk <= limit, "{rows_jerk}");
+    }
+    eprintln!("envelope {t_env} s, jerk-limited {t} s, slowed {t0} s");
+}
