@@ -121,18 +121,18 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Output sampling rate, Hz (default: the plan's row spacing).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         rate: Option<f64>,
         /// Grid intervals in the path parameter.
         #[arg(long, default_value_t = 1000)]
         grid: usize,
         /// Smooth option: average sdot^2 over this window in s (0 < W <= 0.5), then slow
         /// down just enough to keep the limits (default: the bang-bang optimum).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         smooth: Option<f64>,
         /// Jerk-limited timing: the leg jerk limit, m/s^3 (continuous sddot; not with
         /// --smooth).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         jerk: Option<f64>,
     },
 }
