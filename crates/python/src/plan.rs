@@ -91,7 +91,7 @@ fn cells(r: &EvaluatedRow) -> impl Iterator<Item = f64> + '_ {
 
 /// How often a running `plan()` looks for Python signals: Ctrl-C is answered within this
 /// plus one swarm iteration (or the refinement stage, if it is running).
-const SIGNAL_POLL: Duration = Duration::from_millis(50);
+pub(crate) const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
 /// Why the planning thread gave no plan.
 enum Interrupted {

@@ -110,8 +110,47 @@ fn plan_summary(plan: &Bound<'_, PyAny>) -> PyResult<(serde_json::Value, Option<
 /// Hz (default: the plan's written row spacing, `(output_samples - 1) / t_f`); `smooth`: the
 /// smooth option's window in `s`, `0 < smooth <= 0.5` (default: the bang-bang optimum);
 /// `jerk`: the jerk-limited timing's leg jerk limit, m/s³ (`--jerk`; not with `smooth`).
-/// The GIL is released while solving. Raises `RetimeError` naming the option or the summary
+/// The GIL is released while solving, and Ctrl-C (`KeyboardInterrupt`) answers at once (the
+/// solve finishes on its own thread, its result dropped). Raises `RetimeError` naming the option or the summary
 /// field, `TaskError` / `RobotError` for the task, `DynamicsError` for a singular path.
+/// The re-timing on a thread of its own while the caller's thread, without the GIL, looks
+/// for signals every [`crate::plan::SIGNAL_POLL`]: Ctrl-C raises `KeyboardInterrupt` at
+/// once (Python runs its handlers only on the main thread and with the GIL). The solve
+/// cannot be stopped half-way (a jerk-limited one is a few conic programmes), so an
+/// interrupted one finishes on its thread and its result is dropped. A panic in it
+/// reaches Python as before.
+fn retime_interruptibly(
+    py: Python<'_>,
+    problem: &planner::Problem,
+    decision: &[f64],
+    options: &planner::retime::RetimeOptions,
+) -> PyResult<Result<planner::retime::Retimed, PlanRetimeError>> {
+    use std::sync::mpsc::{RecvTimeoutError, channel};
+    let (problem, decision, options) = (problem.clone(), decision.to_vec(), *options);
+    let (tx, rx) = channel();
+    let worker = std::thread::spawn(move || {
+        // The receiver is gone only after an interrupt: nobody wants the result then.
+        let _ = tx.send(planner::retime::retime(&problem, &decision, &options));
+    });
+    py.detach(move || {
+        loop {
+            match rx.recv_timeout(crate::plan::SIGNAL_POLL) {
+                Ok(r) => return Ok(r),
+                Err(RecvTimeoutError::Timeout) => {
+                    Python::attach(|py| py.check_signals())?;
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    // The worker ended without sending: it panicked.
+                    let payload = worker
+                        .join()
+                        .expect_err("a worker that never sent panicked");
+                    std::panic::resume_unwind(payload)
+                }
+            }
+        }
+    })
+}
+
 #[pyfunction]
 #[pyo3(signature = (plan, task, *, grid = 1000, rate = None, smooth = None, jerk = None))]
 pub(crate) fn retime(
@@ -133,9 +172,8 @@ pub(crate) fn retime(
     })?;
     let mut options = plan.options(grid, rate, smooth);
     options.jerk = jerk;
-    let retimed = py
-        .detach(|| planner::retime::retime(&problem, &plan.decision, &options))
-        .map_err(|e| match e {
+    let retimed =
+        retime_interruptibly(py, &problem, &plan.decision, &options)?.map_err(|e| match e {
             PlanRetimeError::Invalid { field, problem } => {
                 RetimeError::new_err(format!("`{field}`: {problem}"))
             }

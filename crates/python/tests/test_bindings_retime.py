@@ -271,3 +271,33 @@ def test_jerk_limit_on_a_path_with_a_narrow_timing_band(planned):
     # down until they pass); 1e-9 relative is rounding of the division only.
     assert jerk.max() <= 20.0 * (1 + 1e-9), jerk.max()
     assert r.summary["timing"]["jerk"]["limit"] == 20.0
+
+
+def test_ctrl_c_during_a_retime_raises_at_once_and_the_next_one_works(planned):
+    """SIGINT during `retime()` raises KeyboardInterrupt within a signal poll: the solve
+    runs without the GIL on a thread of its own (where it finishes, its result dropped),
+    so only the binding's polling can answer it before the solve ends."""
+    import os
+    import signal
+
+    # A jerk-limited solve of a few seconds (its conic steps cannot be cut short).
+    kwargs = {"grid": 600, "jerk": 20.0}
+    start = time.monotonic()
+    stewart.retime(planned["result"], planned["task"], **kwargs)
+    full = time.monotonic() - start
+    assert full > 1.0, f"solve too short to tell ({full:.2f} s)"
+    timer = threading.Timer(0.2, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            stewart.retime(planned["result"], planned["task"], **kwargs)
+    finally:
+        timer.cancel()
+    waited = time.monotonic() - start
+    # Not a speed goal: without the polling the interrupt is seen only after the whole
+    # solve (`full`); with it, one 50 ms poll after the signal at 0.2 s. Half the solve
+    # tells the two apart on a loaded machine.
+    assert waited < 0.5 * full, f"retime() returned {waited:.2f} s after Ctrl-C ({full:.2f} s solve)"
+    again = stewart.retime(planned["result"], planned["task"], grid=200)
+    assert again.feasible

@@ -270,7 +270,8 @@ def retime(
     ``0 < smooth <= 0.5``: average ``sdot²`` over it, then slow down just enough to keep
     the limits (default: the bang-bang optimum). ``jerk``: the jerk-limited timing, the
     leg jerk limit in m/s³ (``--jerk``; continuous ``sddot``; not with ``smooth``; its
-    report is ``summary["timing"]["jerk"]``). The GIL is released while solving.
+    report is ``summary["timing"]["jerk"]``). The GIL is released while solving, and Ctrl-C (``KeyboardInterrupt``) answers at once
+    (the solve finishes on its own thread, its result dropped).
 
     Raises ``RetimeError`` naming the option or the summary field, ``TaskError`` /
     ``RobotError`` for the task, ``DynamicsError`` for a singular path,
