@@ -21,6 +21,9 @@ fn problem(task: &str) -> Problem {
     // box and margin it was made with, so the comparison isolates the actuator model.
     t.search.kind = Some(planner::SearchBox::Margin);
     t.resolution.node_margin = 0.05;
+    // And its 8 control points (`time-optimal.json` has 10 since issue 10's swarm-shape
+    // measurement; the other tasks have the default 8).
+    t.control_points = 8;
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&t.robot).unwrap()).unwrap();
     strip(&mut v);
