@@ -170,6 +170,7 @@ pub fn plan_with_stop(
         refined,
         refine,
         starts,
+        alternatives,
     } = global_stage(problem, &settings, guess, observer)?;
     if stopped() {
         return Ok(None);
@@ -180,6 +181,7 @@ pub fn plan_with_stop(
     if restart_needed(&rounds) {
         rounds = global_restart(&settings, rounds)?;
     }
+    rounds = basin_fallback(problem, rounds, &alternatives);
     // Optional polish (`search.polish`): the rounds' repair is a short local swarm; a
     // CMA-ES from its feasible point on the problem with the points priced, kept only if
     // the dense check still passes.
@@ -268,6 +270,9 @@ struct GlobalOutcome {
     /// Every swarm run, the first included, under `search.restarts` > 0 (empty
     /// otherwise).
     starts: Vec<StartReport>,
+    /// The refinement's candidates not kept, cheapest first (refine.rs,
+    /// `refine_keeping_alternatives`; empty with one basin or `"refine": false`).
+    alternatives: Vec<Vec<f64>>,
 }
 
 /// The global stage, shared by the main run and the global restart: the swarm with
@@ -337,15 +342,17 @@ fn global_stage<B: pso::Observer>(
     let best = best_extra.as_ref().unwrap_or(&swarm);
     let basins =
         crate::basins::distinct_starts(best, problem.bounds(), problem.task().search.basins);
-    let (refined, refine) = match crate::refine::refine(problem, &basins)? {
-        Some((x, report)) => (x, Some(report)),
-        None => (best.best_position.clone(), None),
-    };
+    let (refined, refine, alternatives) =
+        match crate::refine::refine_keeping_alternatives(problem, &basins)? {
+            Some((x, report, others)) => (x, Some(report), others),
+            None => (best.best_position.clone(), None, Vec::new()),
+        };
     Ok(GlobalOutcome {
         swarm,
         refined,
         refine,
         starts,
+        alternatives,
     })
 }
 
@@ -394,6 +401,56 @@ fn global_restart(
     }
     rounds.report.global_restart = Some(restart);
     Ok(rounds)
+}
+
+/// The basin fallback after constraint-point rounds that ended infeasible (after the
+/// global restart, if it ran): the rounds are run again from each other candidate of the
+/// multi-basin refinement (`alternatives`, cheapest first) on the problem without
+/// points, and the first whose rounds end feasible becomes the plan. The rounds repair
+/// the point they are given locally; when its basin is on the wrong side of a limit, no
+/// local repair leaves it, while another basin the refinement reached may be
+/// repairable. A feasible plan is worth more than a cheaper infeasible one. (Measured:
+/// `force-constant-step` seed 14 ended with `f_max` broken by 754 N after 8 rounds and
+/// the restart; the rounds from its third candidate end feasible at 61 679, 0.97 % above
+/// the reference best; docs/planner.md.) A plan whose rounds ended feasible and a
+/// one-basin plan are untouched, bit for bit. On success the report adds the first
+/// rounds' to the fallback's (as the restart does) and keeps `global_restart`;
+/// `basin_fallback` says what was done (absent when nothing was).
+fn basin_fallback(
+    problem: &Problem,
+    mut rounds: crate::rounds::RoundsOutcome,
+    alternatives: &[Vec<f64>],
+) -> crate::rounds::RoundsOutcome {
+    let infeasible = rounds.checked.as_ref().is_some_and(|(_, c)| !c.feasible);
+    if !infeasible || alternatives.is_empty() {
+        return rounds;
+    }
+    let mut evaluations = 0;
+    for (k, x) in alternatives.iter().enumerate() {
+        let mut other = crate::rounds::constraint_rounds(problem, x.clone());
+        evaluations += other.report.evaluations;
+        if other.checked.as_ref().is_some_and(|(_, c)| c.feasible) {
+            let first = &rounds.report;
+            other.report.rounds += first.rounds;
+            other.report.evaluations += first.evaluations;
+            let mut fa = first.feasible_after.clone();
+            fa.extend(other.report.feasible_after.iter().copied());
+            other.report.feasible_after = fa;
+            other.report.global_restart = first.global_restart.clone();
+            other.report.basin_fallback = Some(crate::rounds::BasinFallback {
+                tried: k + 1,
+                feasible: true,
+                evaluations,
+            });
+            return other;
+        }
+    }
+    rounds.report.basin_fallback = Some(crate::rounds::BasinFallback {
+        tried: alternatives.len(),
+        feasible: false,
+        evaluations,
+    });
+    rounds
 }
 
 /// The cost part of the summary.

@@ -142,16 +142,36 @@ pub struct BasinReport {
 /// # Errors
 /// [`pso::PsoError::InvalidSetting`] (`"refine"`) if the CMA-ES rejects its settings or
 /// start point, which the task validation and the swarm (whose points lie in the box)
-/// rule out.
+/// rule out. (The plan uses [`refine_keeping_alternatives`]; this is its shape for the
+/// tests that only need the kept point.)
+#[cfg(test)]
 pub(crate) fn refine(
     problem: &Problem,
     starts: &[Vec<f64>],
 ) -> Result<Option<(Vec<f64>, RefineReport)>, pso::PsoError> {
+    Ok(refine_keeping_alternatives(problem, starts)?.map(|(x, r, _)| (x, r)))
+}
+
+/// [`refine`], also returning the other candidates it had: every basin's refined point
+/// and the swarm's best (`starts[0]`) except the one kept, in the order of their
+/// pseudo-costs (ties: refined points in basin order, then the swarm's best). They are
+/// the fallbacks of a plan whose constraint-point rounds end infeasible (plan.rs,
+/// `basin_fallback`); empty with one basin.
+///
+/// # Errors
+/// As [`refine`].
+pub(crate) fn refine_keeping_alternatives(
+    problem: &Problem,
+    starts: &[Vec<f64>],
+) -> Result<Option<RefinedWithAlternatives>, pso::PsoError> {
     let RefineSpec::On(settings) = &problem.task().refine else {
         return Ok(None);
     };
     refine_with(problem, starts, settings.clone()).map(Some)
 }
+
+/// The kept point, its report and the other candidates ([`refine_keeping_alternatives`]).
+pub(crate) type RefinedWithAlternatives = (Vec<f64>, RefineReport, Vec<Vec<f64>>);
 
 /// The polish after the constraint-point rounds (`search.polish` evaluations, the
 /// refinement's other settings, or the default refinement's with `"refine": false`);
@@ -179,16 +199,17 @@ pub(crate) fn polish(
             ..base
         },
     )
-    .map(Some)
+    .map(|(x, r, _)| Some((x, r)))
 }
 
 /// One CMA-ES run per start (each with the task's seed), the best refined kept, then the
-/// acceptance rule against `starts[0]`.
+/// acceptance rule against `starts[0]`; the other candidates as in
+/// [`refine_keeping_alternatives`].
 fn refine_with(
     problem: &Problem,
     starts: &[Vec<f64>],
     settings: cmaes::Settings,
-) -> Result<(Vec<f64>, RefineReport), pso::PsoError> {
+) -> Result<RefinedWithAlternatives, pso::PsoError> {
     let clock = Instant::now();
     let settings = cmaes::Settings {
         seed: problem.task().seed,
@@ -242,6 +263,35 @@ fn refine_with(
     let improved = runs[lowest].best_cost < start_cost;
     let rejected_infeasible = improved && passing.is_none() && dense_feasible(problem, start);
     let chosen = passing.unwrap_or(lowest);
+    // The candidates not kept, cheapest first (a stable sort: refined points in basin
+    // order, then the swarm's best, among equal costs). Only with several basins: one
+    // basin is the refinement of before, which had no fallback.
+    let alternatives = if runs.len() > 1 {
+        let mut others: Vec<(f64, &[f64])> = runs
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| rejected_infeasible || i != chosen)
+            .map(|(_, r)| (r.best_cost, r.best_position.as_slice()))
+            .collect();
+        if !rejected_infeasible {
+            others.push((start_cost, start.as_slice()));
+        }
+        others.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let kept = if rejected_infeasible {
+            start.as_slice()
+        } else {
+            runs[chosen].best_position.as_slice()
+        };
+        let mut out: Vec<Vec<f64>> = Vec::with_capacity(others.len());
+        for (_, x) in others {
+            if x != kept && !out.iter().any(|o| o.as_slice() == x) {
+                out.push(x.to_vec());
+            }
+        }
+        out
+    } else {
+        Vec::new()
+    };
     let r = runs.swap_remove(chosen);
     let (best, cost_after) = if rejected_infeasible {
         (start.to_vec(), start_cost)
@@ -259,7 +309,7 @@ fn refine_with(
         basins,
         wall_time_s: clock.elapsed().as_secs_f64(),
     };
-    Ok((best, report))
+    Ok((best, report, alternatives))
 }
 
 /// The plan's dense check of `x` (the time-optimal one under that timing), as

@@ -55,6 +55,24 @@ pub struct RoundsReport {
     /// result is kept only when it passes the dense check. Absent when not needed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub global_restart: Option<GlobalRestart>,
+    /// Whether the rounds (and the restart) ended infeasible and the rounds were run
+    /// again from the multi-basin refinement's other candidates (`search.basins` > 1;
+    /// plan.rs `basin_fallback`); when one ended feasible, the fields above add its
+    /// rounds to the first ones. Absent when not needed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub basin_fallback: Option<BasinFallback>,
+}
+
+/// The fallback of [`RoundsReport::basin_fallback`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BasinFallback {
+    /// Candidates whose rounds were run, cheapest first (the last one's result is the
+    /// plan when `feasible`).
+    pub tried: usize,
+    /// Whether one's rounds ended feasible (and it became the plan).
+    pub feasible: bool,
+    /// Objective evaluations the fallback's rounds spent.
+    pub evaluations: u64,
 }
 
 /// The second global stage of [`RoundsReport::global_restart`].
@@ -99,6 +117,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         evaluations: 0,
         skipped: None,
         global_restart: None,
+        basin_fallback: None,
     };
     let mut current = problem.clone();
     let mut decision = incumbent;

@@ -12,18 +12,23 @@ fn fast_path() -> Vec<f64> {
     d
 }
 
-/// Rounds that "ended" infeasible, built by hand: the fast path under `limits` it
-/// breaks, with the violating instants priced as constraint points. The optimiser
-/// budget is tiny (10 particles × 10 iterations, a 200-evaluation refinement, 2
-/// rounds) so the test stays fast.
-fn infeasible_rounds(limits: &str) -> (pso::Settings, RoundsOutcome) {
-    let p = problem_on(
+/// The problem of [`infeasible_rounds`], without its constraint points.
+fn small_problem(limits: &str) -> Problem {
+    problem_on(
         "chapter-no-spin.json",
         &format!(
             r#", "limits": {{{limits}}}, "resolution": {{"node_margin": 0.0, "constraint_rounds": 2}},
                "optimizer": {{"particles": 10, "max_iterations": 10}}, "refine": {{"evaluations": 200}}"#
         ),
-    );
+    )
+}
+
+/// Rounds that "ended" infeasible, built by hand: the fast path under `limits` it
+/// breaks, with the violating instants priced as constraint points. The optimiser
+/// budget is tiny (10 particles × 10 iterations, a 200-evaluation refinement, 2
+/// rounds) so the test stays fast.
+fn infeasible_rounds(limits: &str) -> (pso::Settings, RoundsOutcome) {
+    let p = small_problem(limits);
     let d = fast_path();
     let (rows, check) = dense_check(&p, &d);
     assert!(!check.feasible, "construction: the path must break f_max");
@@ -48,6 +53,7 @@ fn infeasible_rounds(limits: &str) -> (pso::Settings, RoundsOutcome) {
             evaluations: 0,
             skipped: None,
             global_restart: None,
+            basin_fallback: None,
         },
     };
     (settings, outcome)
@@ -99,6 +105,77 @@ fn an_infeasible_restart_keeps_the_rounds_point() {
     assert_eq!(out.decision, before.decision);
     assert_eq!(out.report.points, before.report.points);
     assert_eq!(out.report.feasible_after, before.report.feasible_after);
+}
+
+/// `f_max` halfway between the fast path's largest node force and its peak between the
+/// nodes: the fast path breaks it, the same path at 30 s keeps it.
+fn f_max_between_the_nodes() -> String {
+    let (node, dense) = force_peaks(
+        &problem_on(
+            "chapter-no-spin.json",
+            &format!(r#", "limits": {{"f_max": 1e5, {RATES}}}"#),
+        ),
+        &fast_path(),
+    );
+    assert!(dense > node + 1.0, "construction: {dense} N vs {node} N");
+    format!(r#""f_max": {}, {RATES}"#, 0.5 * (node + dense))
+}
+
+fn slow_path() -> Vec<f64> {
+    let mut d = TIME_PLAN.to_vec();
+    d.push(30.0);
+    d
+}
+
+#[test]
+fn the_basin_fallback_takes_the_first_candidate_whose_rounds_end_feasible() {
+    let limits = f_max_between_the_nodes();
+    let p = small_problem(&limits);
+    let (_, outcome) = infeasible_rounds(&limits);
+    assert!(
+        dense_check(&p, &slow_path()).1.feasible,
+        "construction: the slow path keeps f_max"
+    );
+    let out = basin_fallback(&p, outcome.clone(), &[slow_path()]);
+    assert_eq!(out.decision, slow_path());
+    let (_, recheck) = dense_check(&p, &out.decision);
+    assert!(recheck.feasible, "{:?}", recheck.violations);
+    assert!(out.checked.as_ref().is_some_and(|(_, c)| c.feasible));
+    // Already feasible: its rounds spent nothing; the report keeps the first rounds.
+    assert_eq!(
+        out.report.basin_fallback,
+        Some(crate::rounds::BasinFallback {
+            tried: 1,
+            feasible: true,
+            evaluations: 0
+        })
+    );
+    assert_eq!(out.report.rounds, outcome.report.rounds);
+    assert_eq!(out.report.feasible_after, vec![false, false, true]);
+
+    // Nothing to fall back on, or rounds that ended feasible: untouched.
+    let none = basin_fallback(&p, outcome.clone(), &[]);
+    assert_eq!(none.decision, outcome.decision);
+    assert_eq!(none.report, outcome.report);
+    let feasible = crate::rounds::constraint_rounds(&p, slow_path());
+    let kept = basin_fallback(&p, feasible.clone(), &[fast_path()]);
+    assert_eq!(kept.decision, feasible.decision);
+    assert_eq!(kept.report, feasible.report);
+}
+
+#[test]
+fn a_basin_fallback_without_a_repairable_candidate_keeps_the_rounds_point() {
+    // The leg-speed limit no path keeps (as in the restart test above): every
+    // candidate's rounds end infeasible.
+    let limits = r#""ldot_max": 0.001, "lddot_max": 100.0"#;
+    let p = small_problem(limits);
+    let (_, outcome) = infeasible_rounds(limits);
+    let out = basin_fallback(&p, outcome.clone(), &[slow_path(), fast_path()]);
+    assert_eq!(out.decision, outcome.decision);
+    assert_eq!(out.report.points, outcome.report.points);
+    let f = out.report.basin_fallback.clone().expect("the fallback ran");
+    assert_eq!((f.tried, f.feasible), (2, false));
+    assert!(f.evaluations > 0, "the candidates' rounds re-optimised");
 }
 
 #[test]
@@ -286,6 +363,37 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
         assert_eq!(three.evaluate(&multi.refined).pseudo_cost, lowest);
         assert!(lowest <= r1.cost_after, "never worse than one basin");
     }
+    // The fallback candidates: the other refined points and the swarm's best, cheapest
+    // first, the kept point not among them; none with one basin.
+    assert!(single.alternatives.is_empty(), "one basin: no fallback");
+    assert!(
+        !multi.alternatives.is_empty() && multi.alternatives.len() <= 3,
+        "{} candidates",
+        multi.alternatives.len()
+    );
+    assert!(!multi.alternatives.contains(&multi.refined));
+    let costs: Vec<f64> = multi
+        .alternatives
+        .iter()
+        .map(|x| three.evaluate(x).pseudo_cost)
+        .collect();
+    assert!(
+        costs.windows(2).all(|w| w[0] <= w[1]),
+        "cheapest first: {costs:?}"
+    );
+    let mut expected: Vec<f64> = r3
+        .basins
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| r3.rejected_infeasible || i != chosen)
+        .map(|(_, b)| b.cost_after)
+        .chain((!r3.rejected_infeasible).then_some(r3.cost_before))
+        .collect();
+    expected.sort_by(f64::total_cmp);
+    expected.dedup();
+    let mut got = costs.clone();
+    got.dedup();
+    assert_eq!(got, expected, "the refined points and the swarm's best");
 
     let two = global_stage_on(&three, 2);
     assert_eq!(
@@ -295,6 +403,10 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
     let r3_two = two.refine.expect("refine is on");
     assert_eq!(r3_two.basins, r3.basins, "same basins on 2 threads");
     assert_eq!(r3_two.basin, r3.basin);
+    assert_eq!(
+        two.alternatives, multi.alternatives,
+        "same fallbacks on 2 threads"
+    );
 }
 
 /// The global stage of `p` with its task's optimizer settings and seed, from the
