@@ -177,11 +177,13 @@ pub fn plan_with_stop(
     }
     // Continuous-feasibility stage (rounds.rs): constraint-point rounds from the refined
     // point. `best` is the final decision vector.
+    let refined_cost = problem.evaluate(&refined).pseudo_cost;
     let mut rounds = crate::rounds::constraint_rounds(problem, refined);
     if restart_needed(&rounds) {
         rounds = global_restart(&settings, rounds)?;
     }
     rounds = basin_fallback(problem, rounds, &alternatives);
+    rounds = cheaper_basin(problem, rounds, &alternatives, refined_cost);
     // Optional polish (`search.polish`): the rounds' repair is a short local swarm; a
     // CMA-ES from its feasible point on the problem with the points priced, kept only if
     // the dense check still passes.
@@ -450,6 +452,51 @@ fn basin_fallback(
         feasible: false,
         evaluations,
     });
+    rounds
+}
+
+/// The cheaper-basin repair after constraint-point rounds that ended feasible: the
+/// refinement keeps the cheapest refined point that passes the dense check, so a cheaper
+/// basin whose refined point breaks a limit between the nodes is dropped although the
+/// rounds could often repair it at a small price. When the cheapest other candidate
+/// (`alternatives[0]`) is cheaper than the refined point the rounds started from
+/// (`refined_cost`), the rounds are run from it too, on the problem without points, and
+/// their result replaces the plan's when it ends feasible at a lower pseudo-cost.
+/// (Measured: `force-varied-step` seed 8 kept a 45 313 basin over a 42 919 one that
+/// failed the dense check; with the repair it plans 43 044; docs/planner.md.) At most
+/// one extra rounds run, only when such a candidate exists; a one-basin plan is
+/// untouched. `cheaper_basin` of the report says what was done (absent when nothing
+/// was); when kept, the report adds the first rounds to the new ones.
+fn cheaper_basin(
+    problem: &Problem,
+    mut rounds: crate::rounds::RoundsOutcome,
+    alternatives: &[Vec<f64>],
+    refined_cost: f64,
+) -> crate::rounds::RoundsOutcome {
+    let feasible =
+        |r: &crate::rounds::RoundsOutcome| r.checked.as_ref().is_some_and(|(_, c)| c.feasible);
+    let Some(cheaper) = alternatives.first() else {
+        return rounds;
+    };
+    if !feasible(&rounds) || problem.evaluate(cheaper).pseudo_cost >= refined_cost {
+        return rounds;
+    }
+    let final_cost = |r: &crate::rounds::RoundsOutcome| r.problem.evaluate(&r.decision).pseudo_cost;
+    let mut other = crate::rounds::constraint_rounds(problem, cheaper.clone());
+    let evaluations = other.report.evaluations;
+    let kept = feasible(&other) && final_cost(&other) < final_cost(&rounds);
+    if kept {
+        let first = &rounds.report;
+        other.report.rounds += first.rounds;
+        other.report.evaluations += first.evaluations;
+        let mut fa = first.feasible_after.clone();
+        fa.extend(other.report.feasible_after.iter().copied());
+        other.report.feasible_after = fa;
+        other.report.global_restart = first.global_restart.clone();
+        other.report.basin_fallback = first.basin_fallback.clone();
+        rounds = other;
+    }
+    rounds.report.cheaper_basin = Some(crate::rounds::CheaperBasin { kept, evaluations });
     rounds
 }
 

@@ -408,7 +408,18 @@ mod tests {
         assert!(r.cost_after <= r.cost_before);
         // 300 per refined basin (`search.basins`, the default's distinct optima).
         assert!(r.evaluations <= 300 * r.basins.len().max(1) as u64 && r.evaluations > 1);
-        assert_eq!(plan.evaluation.pseudo_cost, r.cost_after);
+        // The plan is the refined point, unless the rounds repaired a cheaper basin the
+        // acceptance rule dropped (plan.rs `cheaper_basin`), which is then cheaper.
+        if plan
+            .constraint_rounds
+            .cheaper_basin
+            .as_ref()
+            .is_some_and(|c| c.kept)
+        {
+            assert!(plan.evaluation.pseudo_cost < r.cost_after);
+        } else {
+            assert_eq!(plan.evaluation.pseudo_cost, r.cost_after);
+        }
         let json = serde_json::to_value(plan.summary(&p)).unwrap();
         assert_eq!(json["refine"]["cost_after"], r.cost_after);
         assert_eq!(json["refine"]["evaluations"], r.evaluations);

@@ -61,6 +61,21 @@ pub struct RoundsReport {
     /// rounds to the first ones. Absent when not needed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub basin_fallback: Option<BasinFallback>,
+    /// Whether the rounds were also run from a cheaper refined basin that the
+    /// refinement's acceptance rule had dropped for failing the dense check (plan.rs
+    /// `cheaper_basin`); when kept, the fields above add its rounds to the first ones.
+    /// Absent when not needed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cheaper_basin: Option<CheaperBasin>,
+}
+
+/// The repair of [`RoundsReport::cheaper_basin`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheaperBasin {
+    /// Whether its rounds ended feasible at a lower pseudo-cost (and it became the plan).
+    pub kept: bool,
+    /// Objective evaluations its rounds spent.
+    pub evaluations: u64,
 }
 
 /// The fallback of [`RoundsReport::basin_fallback`].
@@ -118,6 +133,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         skipped: None,
         global_restart: None,
         basin_fallback: None,
+        cheaper_basin: None,
     };
     let mut current = problem.clone();
     let mut decision = incumbent;

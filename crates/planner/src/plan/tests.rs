@@ -54,6 +54,7 @@ fn infeasible_rounds(limits: &str) -> (pso::Settings, RoundsOutcome) {
             skipped: None,
             global_restart: None,
             basin_fallback: None,
+            cheaper_basin: None,
         },
     };
     (settings, outcome)
@@ -176,6 +177,49 @@ fn a_basin_fallback_without_a_repairable_candidate_keeps_the_rounds_point() {
     let f = out.report.basin_fallback.clone().expect("the fallback ran");
     assert_eq!((f.tried, f.feasible), (2, false));
     assert!(f.evaluations > 0, "the candidates' rounds re-optimised");
+}
+
+#[test]
+fn the_cheaper_basin_repair_keeps_a_repaired_cheaper_candidate_and_only_then() {
+    // Rounds that ended feasible at the slow path; the fast path breaks `f_max` between
+    // the nodes but is cheaper at them (a candidate the acceptance rule drops).
+    let limits = f_max_between_the_nodes();
+    let p = small_problem(&limits);
+    let feasible = crate::rounds::constraint_rounds(&p, slow_path());
+    assert!(feasible.checked.as_ref().is_some_and(|(_, c)| c.feasible));
+    let slow_cost = p.evaluate(&slow_path()).pseudo_cost;
+    let fast_cost = p.evaluate(&fast_path()).pseudo_cost;
+    assert!(
+        fast_cost < slow_cost,
+        "construction: {fast_cost} < {slow_cost}"
+    );
+    assert!(!dense_check(&p, &fast_path()).1.feasible, "construction");
+
+    let out = cheaper_basin(&p, feasible.clone(), &[fast_path()], slow_cost);
+    let c = out.report.cheaper_basin.clone().expect("the repair ran");
+    assert!(c.evaluations > 0, "the fast path needed rounds");
+    // Its rounds repair it (measured when the test was written) to a cheaper feasible
+    // plan, which is kept, and the report adds the first rounds to its own.
+    assert!(c.kept, "{c:?}");
+    let (_, recheck) = dense_check(&p, &out.decision);
+    assert!(recheck.feasible, "{:?}", recheck.violations);
+    assert!(out.problem.evaluate(&out.decision).pseudo_cost < slow_cost);
+    assert!(out.report.feasible_after[0], "the first rounds' own");
+    assert!(out.report.rounds >= 1);
+
+    // Untouched: no candidate, a candidate no cheaper than the refined point, or
+    // rounds that ended infeasible (the fallback's case).
+    for r in [
+        cheaper_basin(&p, feasible.clone(), &[], slow_cost),
+        cheaper_basin(&p, feasible.clone(), &[fast_path()], fast_cost),
+    ] {
+        assert_eq!(r.decision, feasible.decision);
+        assert_eq!(r.report, feasible.report);
+    }
+    let (_, infeasible) = infeasible_rounds(&limits);
+    let r = cheaper_basin(&p, infeasible.clone(), &[slow_path()], f64::INFINITY);
+    assert_eq!(r.decision, infeasible.decision);
+    assert_eq!(r.report, infeasible.report);
 }
 
 #[test]
