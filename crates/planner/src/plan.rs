@@ -185,16 +185,20 @@ pub(crate) fn plan_from(
         refined,
         refine,
         starts,
+        alternatives,
     } = global_stage(problem, &settings, guess, observer)?;
     if stopped() {
         return Ok(None);
     }
     // Continuous-feasibility stage (rounds.rs): constraint-point rounds from the refined
     // point. `best` is the final decision vector.
+    let refined_cost = problem.evaluate(&refined).pseudo_cost;
     let mut rounds = crate::rounds::constraint_rounds(problem, refined);
     if restart_needed(&rounds) {
         rounds = global_restart(&settings, rounds)?;
     }
+    rounds = basin_fallback(problem, rounds, &alternatives);
+    rounds = cheaper_basin(problem, rounds, &alternatives, refined_cost);
     // Optional polish (`search.polish`): the rounds' repair is a short local swarm; a
     // CMA-ES from its feasible point on the problem with the points priced, kept only if
     // the dense check still passes.
@@ -284,6 +288,9 @@ struct GlobalOutcome {
     /// Every swarm run, the first included, under `search.restarts` > 0 (empty
     /// otherwise).
     starts: Vec<StartReport>,
+    /// The refinement's candidates not kept, cheapest first (refine.rs,
+    /// `refine_keeping_alternatives`; empty with one basin or `"refine": false`).
+    alternatives: Vec<Vec<f64>>,
 }
 
 /// The global stage, shared by the main run and the global restart: the swarm with
@@ -353,15 +360,17 @@ fn global_stage<B: pso::Observer>(
     let best = best_extra.as_ref().unwrap_or(&swarm);
     let basins =
         crate::basins::distinct_starts(best, problem.bounds(), problem.task().search.basins);
-    let (refined, refine) = match crate::refine::refine(problem, &basins)? {
-        Some((x, report)) => (x, Some(report)),
-        None => (best.best_position.clone(), None),
-    };
+    let (refined, refine, alternatives) =
+        match crate::refine::refine_keeping_alternatives(problem, &basins)? {
+            Some((x, report, others)) => (x, Some(report), others),
+            None => (best.best_position.clone(), None, Vec::new()),
+        };
     Ok(GlobalOutcome {
         swarm,
         refined,
         refine,
         starts,
+        alternatives,
     })
 }
 
@@ -410,6 +419,101 @@ fn global_restart(
     }
     rounds.report.global_restart = Some(restart);
     Ok(rounds)
+}
+
+/// The basin fallback after constraint-point rounds that ended infeasible (after the
+/// global restart, if it ran): the rounds are run again from each other candidate of the
+/// multi-basin refinement (`alternatives`, cheapest first) on the problem without
+/// points, and the first whose rounds end feasible becomes the plan. The rounds repair
+/// the point they are given locally; when its basin is on the wrong side of a limit, no
+/// local repair leaves it, while another basin the refinement reached may be
+/// repairable. A feasible plan is worth more than a cheaper infeasible one. (Measured:
+/// `force-constant-step` seed 14 ended with `f_max` broken by 754 N after 8 rounds and
+/// the restart; the rounds from its third candidate end feasible at 61 679, 0.97 % above
+/// the reference best; docs/planner.md.) A plan whose rounds ended feasible and a
+/// one-basin plan are untouched, bit for bit. On success the report adds the first
+/// rounds' to the fallback's (as the restart does) and keeps `global_restart`;
+/// `basin_fallback` says what was done (absent when nothing was).
+fn basin_fallback(
+    problem: &Problem,
+    mut rounds: crate::rounds::RoundsOutcome,
+    alternatives: &[Vec<f64>],
+) -> crate::rounds::RoundsOutcome {
+    let infeasible = rounds.checked.as_ref().is_some_and(|(_, c)| !c.feasible);
+    if !infeasible || alternatives.is_empty() {
+        return rounds;
+    }
+    let mut evaluations = 0;
+    for (k, x) in alternatives.iter().enumerate() {
+        let mut other = crate::rounds::constraint_rounds(problem, x.clone());
+        evaluations += other.report.evaluations;
+        if other.checked.as_ref().is_some_and(|(_, c)| c.feasible) {
+            let first = &rounds.report;
+            other.report.rounds += first.rounds;
+            other.report.evaluations += first.evaluations;
+            let mut fa = first.feasible_after.clone();
+            fa.extend(other.report.feasible_after.iter().copied());
+            other.report.feasible_after = fa;
+            other.report.global_restart = first.global_restart.clone();
+            other.report.basin_fallback = Some(crate::rounds::BasinFallback {
+                tried: k + 1,
+                feasible: true,
+                evaluations,
+            });
+            return other;
+        }
+    }
+    rounds.report.basin_fallback = Some(crate::rounds::BasinFallback {
+        tried: alternatives.len(),
+        feasible: false,
+        evaluations,
+    });
+    rounds
+}
+
+/// The cheaper-basin repair after constraint-point rounds that ended feasible: the
+/// refinement keeps the cheapest refined point that passes the dense check, so a cheaper
+/// basin whose refined point breaks a limit between the nodes is dropped although the
+/// rounds could often repair it at a small price. When the cheapest other candidate
+/// (`alternatives[0]`) is cheaper than the refined point the rounds started from
+/// (`refined_cost`), the rounds are run from it too, on the problem without points, and
+/// their result replaces the plan's when it ends feasible at a lower pseudo-cost.
+/// (Measured: `force-varied-step` seed 8 kept a 45 313 basin over a 42 919 one that
+/// failed the dense check; with the repair it plans 43 044; docs/planner.md.) At most
+/// one extra rounds run, only when such a candidate exists; a one-basin plan is
+/// untouched. `cheaper_basin` of the report says what was done (absent when nothing
+/// was); when kept, the report adds the first rounds to the new ones.
+fn cheaper_basin(
+    problem: &Problem,
+    mut rounds: crate::rounds::RoundsOutcome,
+    alternatives: &[Vec<f64>],
+    refined_cost: f64,
+) -> crate::rounds::RoundsOutcome {
+    let feasible =
+        |r: &crate::rounds::RoundsOutcome| r.checked.as_ref().is_some_and(|(_, c)| c.feasible);
+    let Some(cheaper) = alternatives.first() else {
+        return rounds;
+    };
+    if !feasible(&rounds) || problem.evaluate(cheaper).pseudo_cost >= refined_cost {
+        return rounds;
+    }
+    let final_cost = |r: &crate::rounds::RoundsOutcome| r.problem.evaluate(&r.decision).pseudo_cost;
+    let mut other = crate::rounds::constraint_rounds(problem, cheaper.clone());
+    let evaluations = other.report.evaluations;
+    let kept = feasible(&other) && final_cost(&other) < final_cost(&rounds);
+    if kept {
+        let first = &rounds.report;
+        other.report.rounds += first.rounds;
+        other.report.evaluations += first.evaluations;
+        let mut fa = first.feasible_after.clone();
+        fa.extend(other.report.feasible_after.iter().copied());
+        other.report.feasible_after = fa;
+        other.report.global_restart = first.global_restart.clone();
+        other.report.basin_fallback = first.basin_fallback.clone();
+        rounds = other;
+    }
+    rounds.report.cheaper_basin = Some(crate::rounds::CheaperBasin { kept, evaluations });
+    rounds
 }
 
 /// The cost part of the summary.

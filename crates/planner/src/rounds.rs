@@ -55,6 +55,39 @@ pub struct RoundsReport {
     /// result is kept only when it passes the dense check. Absent when not needed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub global_restart: Option<GlobalRestart>,
+    /// Whether the rounds (and the restart) ended infeasible and the rounds were run
+    /// again from the multi-basin refinement's other candidates (`search.basins` > 1;
+    /// plan.rs `basin_fallback`); when one ended feasible, the fields above add its
+    /// rounds to the first ones. Absent when not needed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub basin_fallback: Option<BasinFallback>,
+    /// Whether the rounds were also run from a cheaper refined basin that the
+    /// refinement's acceptance rule had dropped for failing the dense check (plan.rs
+    /// `cheaper_basin`); when kept, the fields above add its rounds to the first ones.
+    /// Absent when not needed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cheaper_basin: Option<CheaperBasin>,
+}
+
+/// The repair of [`RoundsReport::cheaper_basin`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheaperBasin {
+    /// Whether its rounds ended feasible at a lower pseudo-cost (and it became the plan).
+    pub kept: bool,
+    /// Objective evaluations its rounds spent.
+    pub evaluations: u64,
+}
+
+/// The fallback of [`RoundsReport::basin_fallback`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BasinFallback {
+    /// Candidates whose rounds were run, cheapest first (the last one's result is the
+    /// plan when `feasible`).
+    pub tried: usize,
+    /// Whether one's rounds ended feasible (and it became the plan).
+    pub feasible: bool,
+    /// Objective evaluations the fallback's rounds spent.
+    pub evaluations: u64,
 }
 
 /// The second global stage of [`RoundsReport::global_restart`].
@@ -99,6 +132,8 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         evaluations: 0,
         skipped: None,
         global_restart: None,
+        basin_fallback: None,
+        cheaper_basin: None,
     };
     let mut current = problem.clone();
     let mut decision = incumbent;
