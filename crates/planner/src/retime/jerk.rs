@@ -65,7 +65,7 @@ pub struct JerkReport {
     pub max_lddot_step: f64,
     /// Where the bang-bang optimum broke the actuators' RMS rating: the travel time of
     /// the RMS-limited DP timing whose `ṡ²` capped the jerk-limited one's at every grid
-    /// point, s ([`rms_envelope`]; absent otherwise).
+    /// point, s (`rms_envelope` in `retime/jerk.rs`; absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rms_envelope_t_f: Option<f64>,
 }
