@@ -193,6 +193,39 @@ impl Default for RmsStage {
     }
 }
 
+impl RmsStage {
+    /// The DP's levels of `ṡ²` per grid point on `points`.
+    fn levels_for(&self, points: &[PathPoint]) -> usize {
+        self.levels
+            .unwrap_or_else(|| rms_dp::rms_dp_levels(points.len() - 1))
+    }
+
+    /// The RMS-limited DP timing of the grid `tp` from its optimum `fastest`
+    /// (`rms_dp::fastest_within_rms`); `None` when the stage leaves the DP out or it finds
+    /// no timing that meets the rating.
+    fn run(
+        &self,
+        problem: &Problem,
+        tp: &topp::Problem,
+        fastest: &topp::Solution,
+        points: &[PathPoint],
+        margin: f64,
+    ) -> Option<rms_dp::RmsTiming> {
+        if !self.dp {
+            return None;
+        }
+        rms_dp::fastest_within_rms(
+            problem,
+            tp,
+            fastest,
+            points,
+            margin,
+            self.levels_for(points),
+            rms_dp::REFINEMENTS,
+        )
+    }
+}
+
 /// [`retime`] with the RMS stage chosen.
 pub(crate) fn retime_with(
     problem: &Problem,
@@ -301,22 +334,10 @@ pub(crate) fn retime_with(
             // (jerk.rs `rms_envelope`): the jerk-limited timing below it is then slowed
             // far less by the exact thermal slow-down after it than the jerk-limited
             // optimum would be (on the chapter machine's `time` path 1.59 → ≈1).
-            let envelope = if rms.dp
-                && options.slowdown == 1.0
+            let envelope = if options.slowdown == 1.0
                 && rms_dp::breaks_rating(problem.robot(), &solution, &points, options.margin)
             {
-                let levels = rms
-                    .levels
-                    .unwrap_or_else(|| rms_dp::rms_dp_levels(points.len() - 1));
-                rms_dp::fastest_within_rms(
-                    problem,
-                    &tp,
-                    &solution,
-                    &points,
-                    options.margin,
-                    levels,
-                    rms_dp::REFINEMENTS,
-                )
+                rms.run(problem, &tp, &solution, &points, options.margin)
             } else {
                 None
             };
@@ -487,23 +508,9 @@ pub(crate) fn retime_with(
         // thermal_slowdown stays 1 where no uniform slow-down meets the rating.
         let t_f_slowdown = (thermal_slowdown > 1.0).then_some(solution.total_time * slowdown);
         let cap = rms_cap::fastest_capped(problem.robot(), &tp, &solution, &points, options.margin);
-        let levels = rms
-            .levels
-            .unwrap_or_else(|| rms_dp::rms_dp_levels(points.len() - 1));
+        let levels = rms.levels_for(&points);
         let t_dp = Instant::now();
-        let dp = if rms.dp {
-            rms_dp::fastest_within_rms(
-                problem,
-                &tp,
-                &solution,
-                &points,
-                options.margin,
-                levels,
-                rms_dp::REFINEMENTS,
-            )
-        } else {
-            None
-        };
+        let dp = rms.run(problem, &tp, &solution, &points, options.margin);
         let dp_time_s = t_dp.elapsed().as_secs_f64();
         let mut report = ThermalReport {
             method: "uniform slow-down".into(),
