@@ -410,11 +410,7 @@ fn global_restart(
     };
     if feasible {
         let mut report = second.report.clone();
-        report.rounds += rounds.report.rounds;
-        report.evaluations += rounds.report.evaluations;
-        let mut fa = rounds.report.feasible_after.clone();
-        fa.extend(second.report.feasible_after.iter().copied());
-        report.feasible_after = fa;
+        report.after(&rounds.report);
         rounds = crate::rounds::RoundsOutcome { report, ..second };
     }
     rounds.report.global_restart = Some(restart);
@@ -448,13 +444,8 @@ fn basin_fallback(
         let mut other = crate::rounds::constraint_rounds(problem, x.clone());
         evaluations += other.report.evaluations;
         if other.checked.as_ref().is_some_and(|(_, c)| c.feasible) {
-            let first = &rounds.report;
-            other.report.rounds += first.rounds;
-            other.report.evaluations += first.evaluations;
-            let mut fa = first.feasible_after.clone();
-            fa.extend(other.report.feasible_after.iter().copied());
-            other.report.feasible_after = fa;
-            other.report.global_restart = first.global_restart.clone();
+            other.report.after(&rounds.report);
+            other.report.global_restart = rounds.report.global_restart.clone();
             other.report.basin_fallback = Some(crate::rounds::BasinFallback {
                 tried: k + 1,
                 feasible: true,
@@ -502,14 +493,9 @@ fn cheaper_basin(
     let evaluations = other.report.evaluations;
     let kept = feasible(&other) && final_cost(&other) < final_cost(&rounds);
     if kept {
-        let first = &rounds.report;
-        other.report.rounds += first.rounds;
-        other.report.evaluations += first.evaluations;
-        let mut fa = first.feasible_after.clone();
-        fa.extend(other.report.feasible_after.iter().copied());
-        other.report.feasible_after = fa;
-        other.report.global_restart = first.global_restart.clone();
-        other.report.basin_fallback = first.basin_fallback.clone();
+        other.report.after(&rounds.report);
+        other.report.global_restart = rounds.report.global_restart.clone();
+        other.report.basin_fallback = rounds.report.basin_fallback.clone();
         rounds = other;
     }
     rounds.report.cheaper_basin = Some(crate::rounds::CheaperBasin { kept, evaluations });

@@ -90,6 +90,18 @@ pub struct BasinFallback {
     pub evaluations: u64,
 }
 
+impl RoundsReport {
+    /// This report of rounds that ran after the `earlier` ones (a global restart, a
+    /// basin's rounds): their rounds and evaluations added, their `feasible_after` first.
+    pub(crate) fn after(&mut self, earlier: &RoundsReport) {
+        self.rounds += earlier.rounds;
+        self.evaluations += earlier.evaluations;
+        let mut fa = earlier.feasible_after.clone();
+        fa.extend(self.feasible_after.iter().copied());
+        self.feasible_after = fa;
+    }
+}
+
 /// The second global stage of [`RoundsReport::global_restart`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GlobalRestart {
