@@ -28,7 +28,7 @@ use std::sync::atomic::AtomicBool;
 use serde::Serialize;
 
 use crate::problem::{Evaluation, penalty, pseudo_cost_of};
-use crate::task::{CostSpec, EnergyDefinition};
+use crate::task::EnergyDefinition;
 use crate::{Plan, Problem, Progress, TimingSpec};
 
 /// Bisection steps of the final timing's weight on time where no candidate dominates
@@ -126,14 +126,11 @@ pub(crate) fn dominates(problem: &Problem, t_f: f64, energy: f64) -> bool {
 fn measured(problem: &Problem, plan: &Plan) -> (f64, f64, f64) {
     let t = plan.rows.last().map_or(0.0, |r| r.row.t) - plan.rows.first().map_or(0.0, |r| r.row.t);
     let e = crate::timing::dense_energy(problem, &plan.rows, &plan.check);
-    (t, e, mixed_cost(problem, t, e))
-}
-
-fn mixed_cost(problem: &Problem, t: f64, e: f64) -> f64 {
-    match problem.task().cost {
-        CostSpec::Mixed { mu, .. } => mu * problem.lambda() * t + (1.0 - mu) * e,
-        _ => f64::NAN,
-    }
+    (
+        t,
+        e,
+        crate::timing::dense_cost(problem, &plan.rows, &plan.check),
+    )
 }
 
 /// The two plans and the choice (module docs). `Ok(None)` when stopped.

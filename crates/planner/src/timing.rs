@@ -497,9 +497,9 @@ fn integrals(sol: &topp::Solution, points: &[PathPoint], kappa: f64) -> (f64, f6
 }
 
 mod final_plan;
-pub(crate) use final_plan::{Clock, dense_energy, final_rows, rounds_check};
 #[cfg(test)]
-use final_plan::{dense_cost, mixed_timing};
+use final_plan::mixed_timing;
+pub(crate) use final_plan::{Clock, dense_cost, dense_energy, final_rows, rounds_check};
 pub(crate) mod mixed;
 #[cfg(test)]
 mod tests;
