@@ -262,6 +262,9 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     if let Some(seed) = seed {
         task.seed = seed;
     }
+    // The reproduction's numbers (docs/reproduction.md) were measured without the
+    // subdivided refinement that some shipped tasks now set: keep them comparable.
+    task.resolution.refine_subdivision = 1;
     task.robot = root.join(REPRODUCTION_ROBOT);
     let robot = Robot::from_file(&task.robot)
         .with_context(|| format!("robot file {} of {name}", task.robot.display()))?;

@@ -45,7 +45,7 @@ pub use problem::{
     Evaluation, ON_BOUND_FRACTION, Problem, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY,
     ViolationCounts,
 };
-pub use refine::{BasinReport, RefineReport, RefineSpec, default_refine};
+pub use refine::{BasinReport, RefineReport, RefineSpec, SubdivisionReport, default_refine};
 pub use rounds::{
     LOCAL_BOX_FRACTION, REOPT_ITERATIONS, REOPT_PARTICLES, RoundsOutcome, RoundsReport,
     constraint_rounds, reoptimise,
@@ -56,10 +56,10 @@ pub use sanity::{
 };
 pub use task::{
     CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
-    DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_STALL,
-    EnergyDefinition, LengthMeasure, Limits, MAX_BASINS, MAX_CONSTRAINT_ROUNDS, Orientation,
-    PenaltySpec, PenaltyStyle, Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec,
-    default_optimizer,
+    DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_REFINE_SUBDIVISION,
+    DEFAULT_STALL, EnergyDefinition, LengthMeasure, Limits, MAX_BASINS, MAX_CONSTRAINT_ROUNDS,
+    MAX_REFINE_SUBDIVISION, Orientation, PenaltySpec, PenaltyStyle, Resolution, SearchBox,
+    SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
 };
 pub use timing::{SwarmRms, TimeOptimalOptions, TimingSpec};
 pub use workspace::{ANGLE_GRID, POSITION_GRID};

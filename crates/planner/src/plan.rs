@@ -360,11 +360,23 @@ fn global_stage<B: pso::Observer>(
     let best = best_extra.as_ref().unwrap_or(&swarm);
     let basins =
         crate::basins::distinct_starts(best, problem.bounds(), problem.task().search.basins);
-    let (refined, refine, alternatives) =
+    let (mut refined, mut refine, mut alternatives) =
         match crate::refine::refine_keeping_alternatives(problem, &basins)? {
             Some((x, report, others)) => (x, Some(report), others),
             None => (best.best_position.clone(), None, Vec::new()),
         };
+    // A refined point that breaks a limit between the nodes: refine again with the
+    // limits priced between them too (refine/subdivide.rs); its result replaces the
+    // refined point and its candidates the alternatives.
+    if let Some(((x, _, others), sub)) =
+        crate::refine::refine_subdivided(problem, &basins, &refined)?
+    {
+        refined = x;
+        alternatives = others;
+        if let Some(r) = refine.as_mut() {
+            r.subdivision = Some(sub);
+        }
+    }
     Ok(GlobalOutcome {
         swarm,
         refined,

@@ -14,6 +14,10 @@ use serde::{Deserialize, Serialize};
 use crate::problem::Problem;
 use crate::task::{Task, TaskError, invalid};
 
+mod subdivide;
+pub use subdivide::SubdivisionReport;
+pub(crate) use subdivide::refine_subdivided;
+
 /// Whether and how to refine the swarm's best point.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RefineSpec {
@@ -118,6 +122,11 @@ pub struct RefineReport {
     /// Every refined basin in order, the swarm's best first (absent with one basin).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub basins: Vec<BasinReport>,
+    /// The subdivided refinement (`resolution.refine_subdivision`; refine.rs
+    /// `subdivide`), run when the refined point above broke a limit between the nodes;
+    /// its result is then the stage's. Absent when not run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub subdivision: Option<SubdivisionReport>,
     /// Wall time of the stage, s (not deterministic).
     pub wall_time_s: f64,
 }
@@ -307,6 +316,7 @@ fn refine_with(
         rejected_infeasible,
         basin: (!basins.is_empty()).then_some(chosen),
         basins,
+        subdivision: None,
         wall_time_s: clock.elapsed().as_secs_f64(),
     };
     Ok((best, report, alternatives))

@@ -295,6 +295,14 @@ mod tests {
                 "resolution.constraint_rounds",
             ),
             (r#", "search": {"box": "sphere"}"#, "search.box"),
+            (
+                r#", "resolution": {"refine_subdivision": 0}"#,
+                "resolution.refine_subdivision",
+            ),
+            (
+                r#", "resolution": {"refine_subdivision": 17}"#,
+                "resolution.refine_subdivision",
+            ),
         ] {
             let e = task(extra).expect_err(extra);
             assert_eq!(field_of(e), field, "{extra}");
@@ -308,6 +316,10 @@ mod tests {
         let t = task(r#", "cost": "time", "timing": "time-optimal""#).unwrap();
         assert_eq!(t.search.resolved(&t.timing), crate::SearchBox::Margin);
         assert_eq!(t.resolution.check_samples, 20001);
+        assert_eq!(
+            t.resolution.refine_subdivision,
+            crate::DEFAULT_REFINE_SUBDIVISION
+        );
         assert_eq!(
             t.resolution.constraint_rounds,
             crate::DEFAULT_CONSTRAINT_ROUNDS

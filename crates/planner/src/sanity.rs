@@ -155,6 +155,12 @@ impl SizeEstimate {
             evaluations = evaluations.min(m as f64);
         }
         evaluations += crate::refine::budget(t) * t.search.basins as f64;
+        // The subdivided refinement (when it runs) prices every limit at
+        // `refine_subdivision − 1` extra instants per Simpson interval: in node
+        // evaluations, as many refinements again at that many times the nodes.
+        let subdivided = crate::refine::budget(t)
+            * t.search.basins as f64
+            * t.resolution.refine_subdivision.saturating_sub(1) as f64;
         let samples = t.resolution.check_samples as f64;
         let output = t.resolution.output_samples as f64;
         Self {
@@ -177,6 +183,7 @@ impl SizeEstimate {
             // The constraint-point rounds: each a short swarm at the nodes and the points,
             // then a dense check (and the continuous det test, kinematics only) of its best.
             evaluations: (evaluations + iterations) * nodes
+                + subdivided * nodes
                 + samples
                 + output
                 + t.resolution.constraint_rounds as f64

@@ -306,6 +306,13 @@ pub struct Resolution {
     /// `node_margin`): pushes the repaired path a little inside the limits there, so a
     /// peak next to the point stays within the true limit.
     pub point_margin: f64,
+    /// Subdivision of the Simpson intervals for the refinement's second run (1 = off):
+    /// when the refined point breaks a limit between the nodes on the dense check, the
+    /// refinement runs again with every limit also priced at `refine_subdivision − 1`
+    /// evenly spaced instants inside each interval (at `point_margin`). Uniform clock
+    /// only. Default 1 (off; the shipped tasks that gain set 4: docs/planner.md,
+    /// "Subdivided refinement").
+    pub refine_subdivision: usize,
 }
 
 impl Default for Resolution {
@@ -317,6 +324,7 @@ impl Default for Resolution {
             node_margin: DEFAULT_NODE_MARGIN,
             constraint_rounds: DEFAULT_CONSTRAINT_ROUNDS,
             point_margin: DEFAULT_POINT_MARGIN,
+            refine_subdivision: DEFAULT_REFINE_SUBDIVISION,
         }
     }
 }
@@ -329,6 +337,10 @@ pub const MAX_CONSTRAINT_ROUNDS: usize = 50;
 pub const DEFAULT_NODE_MARGIN: f64 = 0.01;
 /// Default `resolution.constraint_rounds` (measured in docs/planner.md).
 pub const DEFAULT_CONSTRAINT_ROUNDS: usize = 8;
+/// Default `resolution.refine_subdivision` (measured in docs/planner.md).
+pub const DEFAULT_REFINE_SUBDIVISION: usize = 1;
+/// Largest accepted `resolution.refine_subdivision`.
+pub const MAX_REFINE_SUBDIVISION: usize = 16;
 /// Default `resolution.point_margin` (measured in docs/planner.md).
 pub const DEFAULT_POINT_MARGIN: f64 = 0.005;
 

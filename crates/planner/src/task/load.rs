@@ -202,6 +202,15 @@ impl Task {
                 format!("must be in [0, 0.5), got {}", r.point_margin),
             ));
         }
+        if !(1..=MAX_REFINE_SUBDIVISION).contains(&r.refine_subdivision) {
+            return Err(invalid(
+                "resolution.refine_subdivision",
+                format!(
+                    "must be in 1..={MAX_REFINE_SUBDIVISION} (1 = off; each step adds that many constraint points per Simpson interval), got {}",
+                    r.refine_subdivision
+                ),
+            ));
+        }
         if r.constraint_rounds > MAX_CONSTRAINT_ROUNDS {
             return Err(invalid(
                 "resolution.constraint_rounds",
