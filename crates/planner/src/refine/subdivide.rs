@@ -148,7 +148,7 @@ mod tests {
             !subdivided.evaluate(&fast).violations.is_clean(),
             "the points between the nodes see the peak"
         );
-        let ((x, report, _), summary) = refine_subdivided(&p, &[fast.clone()], &fast)
+        let ((x, report, _), summary) = refine_subdivided(&p, std::slice::from_ref(&fast), &fast)
             .unwrap()
             .expect("the refined point fails the dense check: the second run applies");
         assert_eq!(summary.points, points.len());
@@ -164,7 +164,7 @@ mod tests {
         // refinement off.
         let off = problem(r#", "refine_subdivision": 1"#);
         assert!(
-            refine_subdivided(&off, &[fast.clone()], &fast)
+            refine_subdivided(&off, std::slice::from_ref(&fast), &fast)
                 .unwrap()
                 .is_none()
         );
@@ -174,7 +174,7 @@ mod tests {
             "construction: the slow path is feasible"
         );
         assert!(
-            refine_subdivided(&p, &[slow.clone()], &slow)
+            refine_subdivided(&p, std::slice::from_ref(&slow), &slow)
                 .unwrap()
                 .is_none()
         );
@@ -182,7 +182,7 @@ mod tests {
         task.refine = RefineSpec::Off;
         let no_refine = Problem::new(task, p.robot().clone()).unwrap();
         assert!(
-            refine_subdivided(&no_refine, &[fast.clone()], &fast)
+            refine_subdivided(&no_refine, std::slice::from_ref(&fast), &fast)
                 .unwrap()
                 .is_none()
         );
