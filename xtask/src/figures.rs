@@ -250,7 +250,15 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     if quick {
         task.optimizer.particles = QUICK_PARTICLES;
         task.optimizer.max_iterations = QUICK_ITERATIONS;
-    } else if task.optimizer == planner::default_optimizer() {
+    } else if {
+        // A task may set its own swarm shape at about the same budget (`"optimizer":
+        // {"particles": 160, "max_iterations": 87}`): the reproduction still runs the
+        // chapter's.
+        let mut o = task.optimizer.clone();
+        o.particles = planner::DEFAULT_PARTICLES;
+        o.max_iterations = planner::DEFAULT_ITERATIONS;
+        o == planner::default_optimizer()
+    } {
         // The reproduction runs the chapter's budget, 40 particles × 350 iterations; the
         // planner's default spends about the same evaluations as 80 × 174
         // (docs/planner.md, "Measuring plan quality"). All 350 iterations, as the
