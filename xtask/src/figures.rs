@@ -247,18 +247,19 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     let path = root.join(TASK_DIR).join(format!("{name}.json"));
     let mut task =
         Task::from_file(&path).with_context(|| format!("task file {}", path.display()))?;
-    if quick {
-        task.optimizer.particles = QUICK_PARTICLES;
-        task.optimizer.max_iterations = QUICK_ITERATIONS;
-    } else if {
-        // A task may set its own swarm shape at about the same budget (`"optimizer":
-        // {"particles": 160, "max_iterations": 87}`): the reproduction still runs the
-        // chapter's.
+    // A task may set its own swarm shape at about the same budget (`"optimizer":
+    // {"particles": 160, "max_iterations": 87}`): the reproduction still runs the
+    // chapter's.
+    let default_but_shape = {
         let mut o = task.optimizer.clone();
         o.particles = planner::DEFAULT_PARTICLES;
         o.max_iterations = planner::DEFAULT_ITERATIONS;
         o == planner::default_optimizer()
-    } {
+    };
+    if quick {
+        task.optimizer.particles = QUICK_PARTICLES;
+        task.optimizer.max_iterations = QUICK_ITERATIONS;
+    } else if default_but_shape {
         // The reproduction runs the chapter's budget, 40 particles × 350 iterations; the
         // planner's default spends about the same evaluations as 80 × 174
         // (docs/planner.md, "Measuring plan quality"). All 350 iterations, as the
