@@ -154,13 +154,12 @@ impl SizeEstimate {
         if let Some(m) = o.max_evaluations {
             evaluations = evaluations.min(m as f64);
         }
-        evaluations += crate::refine::budget(t) * t.search.basins as f64;
+        let refinements = crate::refine::budget(t) * t.search.basins as f64;
+        evaluations += refinements;
         // The subdivided refinement (when it runs) prices every limit at
         // `refine_subdivision − 1` extra instants per Simpson interval: in node
         // evaluations, as many refinements again at that many times the nodes.
-        let subdivided = crate::refine::budget(t)
-            * t.search.basins as f64
-            * t.resolution.refine_subdivision.saturating_sub(1) as f64;
+        let subdivided = refinements * t.resolution.refine_subdivision.saturating_sub(1) as f64;
         let samples = t.resolution.check_samples as f64;
         let output = t.resolution.output_samples as f64;
         Self {
