@@ -63,6 +63,9 @@ const TASK_DIR: &str = "data/tasks";
 const CHAPTER_PARTICLES: usize = 40;
 /// See [`CHAPTER_PARTICLES`].
 const CHAPTER_ITERATIONS: usize = 350;
+/// Refinement evaluations per basin of the reproduction: the planner's default when
+/// docs/reproduction.md was measured (it is 3000 since; `planner::DEFAULT_REFINE_EVALUATIONS`).
+const REPRODUCTION_REFINE_EVALUATIONS: u64 = 2000;
 /// The robot every figure is planned on, workspace-relative: the chapter's model (no leg
 /// spin, Eq. 7; no joint limits or leg radii), not the shipped tasks' exact machine
 /// `data/robots/chapter.json`, so that the figures compare like with like.
@@ -274,6 +277,13 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     // The reproduction's numbers (docs/reproduction.md) were measured without the
     // subdivided refinement that some shipped tasks now set: keep them comparable.
     task.resolution.refine_subdivision = 1;
+    // ... and with the refinement's default budget of then, 2000 evaluations per basin
+    // (a task file's own budget is kept).
+    if let planner::RefineSpec::On(r) = &mut task.refine
+        && r.evaluations == planner::DEFAULT_REFINE_EVALUATIONS
+    {
+        r.evaluations = REPRODUCTION_REFINE_EVALUATIONS;
+    }
     task.robot = root.join(REPRODUCTION_ROBOT);
     let robot = Robot::from_file(&task.robot)
         .with_context(|| format!("robot file {} of {name}", task.robot.display()))?;
@@ -321,6 +331,27 @@ mod tests {
         );
         assert!(steps(&[]).is_empty());
         assert_eq!(steps(&[2.0]), vec![(0.0, 2.0)]);
+    }
+
+    #[test]
+    fn the_reproduction_keeps_its_budget_whatever_the_planner_defaults() {
+        // A task on the defaults gets the chapter's swarm and the refinement budget the
+        // documented numbers were measured with; a task's own refinement is kept.
+        let root = workspace_root();
+        let p = load(&root, "force-constant", false, None).unwrap();
+        let t = p.task();
+        assert_eq!(
+            (t.optimizer.particles, t.optimizer.max_iterations),
+            (CHAPTER_PARTICLES, CHAPTER_ITERATIONS)
+        );
+        assert_eq!(t.resolution.refine_subdivision, 1);
+        match &t.refine {
+            planner::RefineSpec::On(r) => {
+                assert_eq!(r.evaluations, REPRODUCTION_REFINE_EVALUATIONS);
+                assert_ne!(r.evaluations, planner::DEFAULT_REFINE_EVALUATIONS);
+            }
+            planner::RefineSpec::Off => panic!("the shipped task refines"),
+        }
     }
 
     #[test]

@@ -45,7 +45,10 @@ pub use problem::{
     Evaluation, ON_BOUND_FRACTION, Problem, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY,
     ViolationCounts,
 };
-pub use refine::{BasinReport, RefineReport, RefineSpec, SubdivisionReport, default_refine};
+pub use refine::{
+    BasinReport, DEFAULT_REFINE_EVALUATIONS, RefineReport, RefineSpec, SubdivisionReport,
+    default_refine,
+};
 pub use rounds::{
     LOCAL_BOX_FRACTION, REOPT_ITERATIONS, REOPT_PARTICLES, RoundsOutcome, RoundsReport,
     constraint_rounds, reoptimise,

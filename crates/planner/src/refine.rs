@@ -33,12 +33,19 @@ impl Default for RefineSpec {
     }
 }
 
-/// The default refinement: 2000 evaluations (a seventh of the default swarm's 14,000)
-/// from a step of 2 % of each coordinate's box width; chosen by the measurement in
-/// docs/planner.md (section "Local refinement").
+/// Default `refine.evaluations`, per basin: 3000. Every basin's run of 2000 stopped on
+/// its budget, still improving; 3000 lowered the seeds-1–10 median and worst seed of all
+/// 13 uniform-clock shipped tasks, for 18 % more evaluations per plan at most
+/// (docs/planner.md, "Refinement budget 3000 per basin"). It was 2000, chosen before the
+/// multi-basin refinement.
+pub const DEFAULT_REFINE_EVALUATIONS: u64 = 3000;
+
+/// The default refinement: [`DEFAULT_REFINE_EVALUATIONS`] per basin from a step of 2 % of
+/// each coordinate's box width (the step chosen by the measurement in docs/planner.md,
+/// section "Local refinement").
 pub fn default_refine() -> cmaes::Settings {
     cmaes::Settings {
-        evaluations: 2000,
+        evaluations: DEFAULT_REFINE_EVALUATIONS,
         sigma: 0.02,
         ..cmaes::Settings::default()
     }

@@ -321,12 +321,12 @@ mod tests {
         )
         .unwrap();
         let e = SizeEstimate::of(&task("").unwrap(), 2);
-        // The default task: 80 × 175 swarm and 2000 refinement evaluations for each of
+        // The default task: 80 × 175 swarm and 3000 refinement evaluations for each of
         // up to 4 basins, of 45 nodes, plus 175, plus 20001 check samples and 2001 written
         // rows, plus 8 rounds of 20 × 61 evaluations and a dense check each.
         assert_eq!(
             e.evaluations,
-            (80.0 * 175.0 + 4.0 * 2000.0 + 175.0) * 45.0
+            (80.0 * 175.0 + 4.0 * 3000.0 + 175.0) * 45.0
                 + 20001.0
                 + 2001.0
                 + 8.0 * (20.0 * 61.0 * 45.0 + 20001.0)
