@@ -215,8 +215,12 @@ def test_task_that_does_not_match_the_plan(planned):
 
 def test_no_timing_within_the_limits(planned):
     """A force limit that holds the platform at rest at the start and the goal (so the task
-    loads) but not at some pose on the path: no timing exists, and the message names the
-    leg limit."""
+    loads) but not at some pose on the path: no timing exists, and the message names a
+    leg limit. Which one depends on the path: the message names the pair of rows where
+    the set of feasible accelerations became empty, and rows the force limit squeezed
+    can be two acceleration rows there (seen after the default refinement changed). With
+    the task's own force limit the same path has a timing, so the force limit is what
+    breaks it."""
     robot = stewart.Robot.from_file(NO_SPIN)
     x = planned["result"].x
     rest = np.zeros_like(x)
@@ -224,8 +228,11 @@ def test_no_timing_within_the_limits(planned):
     ends, path = max(static[0], static[-1]), static.max()
     assert path > ends + 10.0, (ends, path)  # the path passes poses that need more force
     task = json.loads(planned["task"].read_text())
+    stewart.retime(planned["result"], task, grid=200)  # has a timing
     task["limits"]["f_max"] = 0.5 * (ends + path)
-    with pytest.raises(stewart.RetimeError, match="no timing.*f_max of leg"):
+    with pytest.raises(
+        stewart.RetimeError, match=r"no timing.*(f_max|lddot_max|ldot_max) of leg"
+    ):
         stewart.retime(planned["result"], task, grid=200)
 
 
