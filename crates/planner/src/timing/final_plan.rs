@@ -8,9 +8,19 @@ use crate::Problem;
 use crate::retime;
 use crate::task::{CostSpec, EnergyDefinition};
 
+/// Re-timings [`finish`] may spend slowing a time-optimal timing whose dense check finds
+/// `l̇` or `l̈` above the limit.
+const DENSE_SLOWDOWN_TRIES: usize = 3;
+/// The slow-down aims this far below the limit the ratio names.
+pub(crate) const DENSE_SLOWDOWN_AIM: f64 = 1e-3;
+/// A larger ratio is no between-point overshoot but a timing that is wrong; left to the
+/// dense check to report.
+const MAX_DENSE_SLOWDOWN: f64 = 1.05;
+
 /// The final plan under the time-optimal timing: re-time the best path on `final_grid`
 /// with refinement (slowed to the requested time under the mixed cost), sampled with as
-/// many rows as the uniform check would have.
+/// many rows as the uniform check would have; under the time cost slowed uniformly
+/// where the dense check finds `l̇` or `l̈` above the limit between the grid points.
 pub(crate) fn finish(
     problem: &Problem,
     decision: &[f64],
@@ -43,15 +53,30 @@ pub(crate) fn finish(
         options.slowdown = (problem.travel_time(decision) / t_star).max(1.0);
     }
     options.rate_hz = (samples - 1) as f64 / (t_star * options.slowdown);
-    let r = retime::retime_with(
-        problem,
-        decision,
-        &options,
-        retime::RmsStage {
-            dp: true,
-            levels: (o.rms_levels > 0).then_some(o.rms_levels),
-        },
-    )?;
+    let stage = retime::RmsStage {
+        dp: true,
+        levels: (o.rms_levels > 0).then_some(o.rms_levels),
+    };
+    let mut r = retime::retime_with(problem, decision, &options, stage)?;
+    // The dense check can find `l̇` or `l̈` above their limits between the final grid's
+    // points (the timing is bang-bang there). A uniform slow-down by `κ` scales `l̇` by
+    // `1/κ` and `l̈` by `1/κ²`, so the check's worst ratios give the `κ` that removes
+    // them; forces move towards the static ones. The time cost only (the mixed cost sets
+    // its own slow-down); at most [`DENSE_SLOWDOWN_TRIES`] re-timings, the last kept.
+    if !matches!(problem.task().cost, CostSpec::Mixed { .. }) && o.smooth.is_none() {
+        let limits = problem.task().limits;
+        for _ in 0..DENSE_SLOWDOWN_TRIES {
+            let d = &r.check;
+            let ratio = (d.max_ldot.value / limits.ldot_max)
+                .max((d.max_lddot.value / limits.lddot_max).sqrt());
+            if d.feasible || !(ratio > 1.0 && ratio < MAX_DENSE_SLOWDOWN) {
+                break;
+            }
+            options.slowdown *= ratio * (1.0 + DENSE_SLOWDOWN_AIM);
+            options.rate_hz = (samples - 1) as f64 / (t_star * options.slowdown);
+            r = retime::retime_with(problem, decision, &options, stage)?;
+        }
+    }
     // "Before": the swarm's own estimate (coarse grid, node margin).
     let report = r.report(&options, problem.evaluate(decision).travel_time);
     Ok((r, report))

@@ -1,4 +1,5 @@
 use super::*;
+use final_plan::DENSE_SLOWDOWN_AIM;
 
 /// A task on the chapter's no-spin robot (no joint limits, no capsules): the robot the
 /// fixture path below was planned on.
@@ -504,4 +505,73 @@ fn under_an_energy_bound_the_final_timing_trades_time_for_energy_until_it_meets_
     for c in report.candidates.iter().filter(meets) {
         assert!(cost <= c.cost, "{cost} vs {c:?}");
     }
+}
+
+#[test]
+fn a_final_timing_that_overshoots_between_its_points_is_slowed_just_enough() {
+    // The path `data/tasks/time-optimal.json` seed 8 refined to (10 control points, the
+    // chapter machine): its final time-optimal timing, re-timed as the plan re-times it,
+    // breaks l̈_max by 0.08 % between its grid points on the 20 001-sample dense check
+    // (the interval refinement's three inner samples do not see it), so the refinement's
+    // acceptance rule dropped the path. The plan's final timing is that timing slowed
+    // uniformly by the ratio the dense check names: it passes, slower by about that ratio.
+    let d = vec![
+        1.4985693472542372,
+        0.571845375832438,
+        0.5133429410251918,
+        1.2341383632278782,
+        0.7842993267226279,
+        0.26044172642262975,
+        0.9410907958720242,
+        0.43101394645700986,
+        0.6798270516701252,
+        0.7575872446775712,
+        0.20669831667905292,
+        0.43087423116809587,
+        2.6,
+    ];
+    let p = problem_from(&task_json_on(
+        "chapter.json",
+        r#", "cost": "time", "timing": "time-optimal", "control_points": 10,
+            "limits": {"l_min": 0.2, "l_max": 3.0, "ldot_max": 0.8, "lddot_max": 1.0, "f_max": 2500.0}"#,
+    ));
+    let o = match p.task().timing {
+        TimingSpec::TimeOptimal(o) => o,
+        _ => unreachable!(),
+    };
+    // The plan's re-timing without the slow-down: a probe for the time, then the
+    // re-timing at the rate that gives `check_samples` rows (as `finish` does).
+    let mut options = crate::retime::RetimeOptions {
+        grid: o.final_grid,
+        rate_hz: 1.0,
+        margin: crate::retime::DEFAULT_RETIME_MARGIN,
+        slowdown: 1.0,
+        smooth: None,
+        jerk: None,
+    };
+    let probe = crate::retime::retime(&p, &d, &options).unwrap();
+    let t_star = probe.solution.total_time * probe.slowdown;
+    options.rate_hz = (p.task().resolution.check_samples - 1) as f64 / t_star;
+    let raw = crate::retime::retime(&p, &d, &options).unwrap();
+    let limits = p.task().limits;
+    let over = (raw.check.max_ldot.value / limits.ldot_max)
+        .max((raw.check.max_lddot.value / limits.lddot_max).sqrt());
+    assert!(
+        !raw.check.feasible && over > 1.0,
+        "construction: {:?}, ratio {over}",
+        raw.check.violations
+    );
+    let (rows, check, report) = final_rows(&p, &d).unwrap();
+    assert!(check.feasible, "{:?}", check.violations);
+    assert!(check.max_lddot.value <= limits.lddot_max);
+    let t_raw = raw.solution.total_time * raw.slowdown;
+    let t_final = rows.last().unwrap().row.t;
+    // Slower than the raw timing, and by about the named ratio: within 0.1 % of one step
+    // of `over · (1 + aim)`, not a blanket slow-down.
+    assert!(t_final > t_raw, "{t_final} vs {t_raw}");
+    assert!(
+        t_final <= t_raw * over * (1.0 + DENSE_SLOWDOWN_AIM) * 1.001,
+        "{t_final} vs {t_raw} (ratio {over})"
+    );
+    assert!(report.unwrap().slowdown > 1.0);
 }
