@@ -62,7 +62,8 @@ pub(crate) fn finish(
     // points (the timing is bang-bang there). A uniform slow-down by `κ` scales `l̇` by
     // `1/κ` and `l̈` by `1/κ²`, so the check's worst ratios give the `κ` that removes
     // them; forces move towards the static ones. The time cost only (the mixed cost sets
-    // its own slow-down); at most [`DENSE_SLOWDOWN_TRIES`] re-timings, the last kept.
+    // its own slow-down); at most [`DENSE_SLOWDOWN_TRIES`] re-timings, the last that
+    // succeeded kept.
     if !matches!(problem.task().cost, CostSpec::Mixed { .. }) && o.smooth.is_none() {
         let limits = problem.task().limits;
         for _ in 0..DENSE_SLOWDOWN_TRIES {
@@ -72,9 +73,14 @@ pub(crate) fn finish(
             if d.feasible || !(ratio > 1.0 && ratio < MAX_DENSE_SLOWDOWN) {
                 break;
             }
-            options.slowdown *= ratio * (1.0 + DENSE_SLOWDOWN_AIM);
-            options.rate_hz = (samples - 1) as f64 / (t_star * options.slowdown);
-            r = retime::retime_with(problem, decision, &options, stage)?;
+            let mut slower = options;
+            slower.slowdown *= ratio * (1.0 + DENSE_SLOWDOWN_AIM);
+            slower.rate_hz = (samples - 1) as f64 / (t_star * slower.slowdown);
+            // A re-timing that fails (none has been seen to) keeps the one before.
+            match retime::retime_with(problem, decision, &slower, stage) {
+                Ok(next) => (r, options) = (next, slower),
+                Err(_) => break,
+            }
         }
     }
     // "Before": the swarm's own estimate (coarse grid, node margin).
