@@ -335,8 +335,8 @@ mod tests {
 
     #[test]
     fn the_reproduction_keeps_its_budget_whatever_the_planner_defaults() {
-        // A task on the defaults gets the chapter's swarm and the refinement budget the
-        // documented numbers were measured with; a task's own refinement is kept.
+        // A task on the defaults gets the chapter's swarm, no subdivided refinement and
+        // the refinement budget the documented numbers were measured with.
         let root = workspace_root();
         let p = load(&root, "force-constant", false, None).unwrap();
         let t = p.task();

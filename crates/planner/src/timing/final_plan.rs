@@ -13,6 +13,12 @@ use crate::task::{CostSpec, EnergyDefinition};
 const DENSE_SLOWDOWN_TRIES: usize = 3;
 /// The slow-down aims this far below the limit the ratio names.
 pub(crate) const DENSE_SLOWDOWN_AIM: f64 = 1e-3;
+
+/// The uniform slow-down that brings a dense check's worst `l̇` and `l̈` to their limits:
+/// `l̇` scales with `1/κ` and `l̈` with `1/κ²` (≤ 1 when both hold).
+pub(crate) fn rate_overshoot(check: &crate::DenseCheck, limits: &crate::Limits) -> f64 {
+    (check.max_ldot.value / limits.ldot_max).max((check.max_lddot.value / limits.lddot_max).sqrt())
+}
 /// A larger ratio is no between-point overshoot but a timing that is wrong; left to the
 /// dense check to report.
 const MAX_DENSE_SLOWDOWN: f64 = 1.05;
@@ -52,7 +58,9 @@ pub(crate) fn finish(
     if let CostSpec::Mixed { .. } = problem.task().cost {
         options.slowdown = (problem.travel_time(decision) / t_star).max(1.0);
     }
-    options.rate_hz = (samples - 1) as f64 / (t_star * options.slowdown);
+    // The rate that gives `check_samples` rows at a slow-down.
+    let rate_hz = |slowdown: f64| (samples - 1) as f64 / (t_star * slowdown);
+    options.rate_hz = rate_hz(options.slowdown);
     let stage = retime::RmsStage {
         dp: true,
         levels: (o.rms_levels > 0).then_some(o.rms_levels),
@@ -67,15 +75,13 @@ pub(crate) fn finish(
     if !matches!(problem.task().cost, CostSpec::Mixed { .. }) && o.smooth.is_none() {
         let limits = problem.task().limits;
         for _ in 0..DENSE_SLOWDOWN_TRIES {
-            let d = &r.check;
-            let ratio = (d.max_ldot.value / limits.ldot_max)
-                .max((d.max_lddot.value / limits.lddot_max).sqrt());
-            if d.feasible || !(ratio > 1.0 && ratio < MAX_DENSE_SLOWDOWN) {
+            let ratio = rate_overshoot(&r.check, &limits);
+            if r.check.feasible || !(ratio > 1.0 && ratio < MAX_DENSE_SLOWDOWN) {
                 break;
             }
             let mut slower = options;
             slower.slowdown *= ratio * (1.0 + DENSE_SLOWDOWN_AIM);
-            slower.rate_hz = (samples - 1) as f64 / (t_star * slower.slowdown);
+            slower.rate_hz = rate_hz(slower.slowdown);
             // A re-timing that fails (none has been seen to) keeps the one before.
             match retime::retime_with(problem, decision, &slower, stage) {
                 Ok(next) => (r, options) = (next, slower),

@@ -1,5 +1,5 @@
 use super::*;
-use final_plan::DENSE_SLOWDOWN_AIM;
+use final_plan::{DENSE_SLOWDOWN_AIM, rate_overshoot};
 
 /// A task on the chapter's no-spin robot (no joint limits, no capsules): the robot the
 /// fixture path below was planned on.
@@ -554,8 +554,7 @@ fn a_final_timing_that_overshoots_between_its_points_is_slowed_just_enough() {
     options.rate_hz = (p.task().resolution.check_samples - 1) as f64 / t_star;
     let raw = crate::retime::retime(&p, &d, &options).unwrap();
     let limits = p.task().limits;
-    let over = (raw.check.max_ldot.value / limits.ldot_max)
-        .max((raw.check.max_lddot.value / limits.lddot_max).sqrt());
+    let over = rate_overshoot(&raw.check, &limits);
     assert!(
         !raw.check.feasible && over > 1.0,
         "construction: {:?}, ratio {over}",
