@@ -284,6 +284,9 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     {
         r.evaluations = REPRODUCTION_REFINE_EVALUATIONS;
     }
+    // ... and with the time plan's `t_f` a searched coordinate (`search.closed_form_time`
+    // came later).
+    task.search.closed_form_time = false;
     task.robot = root.join(REPRODUCTION_ROBOT);
     let robot = Robot::from_file(&task.robot)
         .with_context(|| format!("robot file {} of {name}", task.robot.display()))?;
@@ -345,6 +348,8 @@ mod tests {
             (CHAPTER_PARTICLES, CHAPTER_ITERATIONS)
         );
         assert_eq!(t.resolution.refine_subdivision, 1);
+        let time = load(&root, "time", false, None).unwrap();
+        assert!(!time.task().search.closed_form_time);
         match &t.refine {
             planner::RefineSpec::On(r) => {
                 assert_eq!(r.evaluations, REPRODUCTION_REFINE_EVALUATIONS);

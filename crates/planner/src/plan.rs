@@ -363,7 +363,7 @@ fn global_stage<B: pso::Observer>(
     let (mut refined, mut refine, mut alternatives) =
         match crate::refine::refine_keeping_alternatives(problem, &basins)? {
             Some((x, report, others)) => (x, Some(report), others),
-            None => (best.best_position.clone(), None, Vec::new()),
+            None => (problem.project(&best.best_position), None, Vec::new()),
         };
     // A refined point that breaks a limit between the nodes: refine again with the
     // limits priced between them too (refine/subdivide.rs); its result replaces the

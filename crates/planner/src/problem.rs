@@ -7,6 +7,7 @@ use serde::Serialize;
 use spline::{GridSamples, RestToRestSpline, SampleGrid};
 
 mod evaluate;
+mod shortest_time;
 
 use crate::PlanError;
 use crate::task::{
@@ -483,6 +484,9 @@ impl Problem {
     pub fn evaluate(&self, decision: &[f64]) -> Evaluation {
         if let crate::TimingSpec::TimeOptimal(o) = &self.task.timing {
             return crate::timing::evaluate(self, decision, o);
+        }
+        if self.time_from_shape() {
+            return self.evaluate_uniform(&self.project(decision));
         }
         self.evaluate_uniform(decision)
     }

@@ -239,13 +239,16 @@ fn refine_with(
     let bounds = cmaes::Bounds::new(b.lower().to_vec(), b.upper().to_vec())
         .map_err(|e| fail(e.to_string()))?;
     let cost = |x: &[f64]| problem.evaluate(x).pseudo_cost;
+    // Every point kept carries the travel time it is priced at (problem/shortest_time.rs;
+    // the identity unless the time is derived from the shape).
+    let starts: Vec<Vec<f64>> = starts.iter().map(|s| problem.project(s)).collect();
     let mut runs = Vec::with_capacity(starts.len());
-    for start in starts {
-        runs.push(
-            cmaes::Solver::new(&settings, &bounds)
-                .run(start, &cost)
-                .map_err(|e| fail(e.to_string()))?,
-        );
+    for start in &starts {
+        let mut run = cmaes::Solver::new(&settings, &bounds)
+            .run(start, &cost)
+            .map_err(|e| fail(e.to_string()))?;
+        run.best_position = problem.project(&run.best_position);
+        runs.push(run);
     }
     let start = &starts[0];
     let start_cost = runs[0].start_cost;

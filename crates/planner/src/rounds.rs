@@ -148,7 +148,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         cheaper_basin: None,
     };
     let mut current = problem.clone();
-    let mut decision = incumbent;
+    let mut decision = problem.project(&incumbent);
     let (rows, c, mut clock) = crate::timing::rounds_check(&current, &decision);
     let mut checked = (rows, c);
     report.feasible_after.push(checked.1.feasible);
@@ -241,12 +241,12 @@ pub fn reoptimise(problem: &Problem, incumbent: &[f64], round: usize) -> (Vec<f6
             if problem.evaluate(&r.best_position).pseudo_cost
                 < problem.evaluate(incumbent).pseudo_cost
             {
-                (r.best_position, r.evaluations)
+                (problem.project(&r.best_position), r.evaluations)
             } else {
-                (incumbent.to_vec(), r.evaluations)
+                (problem.project(incumbent), r.evaluations)
             }
         }
-        Err(_) => (incumbent.to_vec(), 0),
+        Err(_) => (problem.project(incumbent), 0),
     }
 }
 

@@ -377,6 +377,17 @@ pub struct SearchSpec {
     /// "Multi-basin refinement".
     #[serde(skip_serializing_if = "is_default_basins")]
     pub basins: usize,
+    /// Under the time cost and the uniform clock, the travel time of every candidate path
+    /// is the shortest its shape allows within the rate, acceleration and force limits,
+    /// in closed form (they are affine in `1/t_f²`), instead of a searched coordinate; the
+    /// decision's `t_f` is then output only. Default `true`; it does not apply to robots
+    /// with actuator data. See docs/planner.md, "Travel time in closed form".
+    #[serde(skip_serializing_if = "is_true")]
+    pub closed_form_time: bool,
+}
+
+fn is_true(v: &bool) -> bool {
+    *v
 }
 
 /// Default `search.basins`: 4. Measured against 1 and 2 on ten tasks, seeds 1–10
@@ -408,6 +419,7 @@ impl Default for SearchSpec {
             polish: 0,
             restarts: 0,
             basins: DEFAULT_BASINS,
+            closed_form_time: true,
         }
     }
 }

@@ -1,0 +1,434 @@
+//! The time cost's travel time in closed form (`search.closed_form_time`).
+//!
+//! Under the uniform clock `t = s·t_f` a path's *shape* (its free control points) fixes
+//! the leg lengths `l(s)` and their derivatives in `s`; the travel time only scales
+//! them. With `u = 1/t_f²`, at every node and constraint point and for every leg:
+//!
+//! - `l̇ = l'(s)·√u`, so `|l̇| ≤ l̇_max` ⇔ `u ≤ (l̇_max / l')²`;
+//! - `l̈ = l''(s)·u`, so `|l̈| ≤ l̈_max` ⇔ `u ≤ l̈_max / |l''|`;
+//! - `f = A(s)·u + G(s)`: the inverse dynamics is `M ẍ + D ẋ + G` with `D ẋ` quadratic in
+//!   the rates, so `A = f(u = 1) − f(u = 0)`, and `|f| ≤ f_max` ⇔ `u ≤ (f_max − G)/A`
+//!   for `A > 0`, `u ≤ (f_max + G)/|A|` for `A < 0` (and no `u` at all if `|G| > f_max`).
+//!
+//! Every other limit the evaluation prices (lengths, `det(Jacob)`, joint angles, leg
+//! interference) depends on the shape alone. So the feasible travel times of a shape
+//! are exactly `t_f ≥ 1/√u_max` (`u_max` the least of the bounds above), and the
+//! cheapest is that one, clamped into the task's `time.free` range. [`Problem::evaluate`]
+//! evaluates `project(x)`: the decision with its `t_f` raised to the shape's shortest
+//! where it is shorter. The pseudo-cost is then `max(t_f, t_f*(shape))` plus the shape's
+//! own penalties: it has no step or wall in `t_f`, and below `t_f*` it depends on the
+//! shape alone, so the optimisers search the shape. The stages that take a point out of
+//! an optimiser project it, so every decision the planner keeps carries the `t_f` it was
+//! priced at.
+//!
+//! It applies only where the argument holds: the time cost, the uniform clock, a free
+//! time and a robot without actuator data (the drive's force–speed envelope and its
+//! friction are not affine in `u`).
+
+use super::*;
+
+/// Relative slack kept below the bound `u_max`, so the binding limit holds strictly at
+/// the chosen `t_f` (the evaluation's test is `value > limit`, and the quantities at the
+/// chosen `t_f` are recomputed, with rounding of order 1e-16): `t_f` is longer by
+/// 5e-10 of itself, far below any gap the planner measures.
+const SLACK: f64 = 1e-9;
+
+impl Problem {
+    /// Whether the travel time of a decision is the shortest its shape allows (see the
+    /// module doc) rather than the decision's own `t_f` coordinate.
+    pub fn time_from_shape(&self) -> bool {
+        self.task.search.closed_form_time
+            && matches!(self.task.cost, CostSpec::Time)
+            && matches!(self.task.timing, crate::TimingSpec::Uniform)
+            && matches!(self.task.time, TimeSpec::Free { .. })
+    }
+
+    /// The decision with its `t_f` raised to the shortest travel time its shape allows
+    /// within the node and constraint-point limits (clamped into `time.free`) when it is
+    /// shorter, under [`Problem::time_from_shape`]; the decision itself otherwise.
+    /// Idempotent, and [`Problem::evaluate`] gives a decision and its projection the same
+    /// evaluation. A `t_f` already long enough is kept, so a decision from a problem with
+    /// more points (the subdivided refinement's) keeps its travel time on one with fewer.
+    pub fn project(&self, decision: &[f64]) -> Vec<f64> {
+        let mut x = decision.to_vec();
+        if !self.time_from_shape() {
+            return x;
+        }
+        let (_, hi) = self.feasible_u(decision);
+        // The largest feasible u is the shortest time. With no feasible u (lo > hi) the
+        // time of hi is kept, and the penalties say what is broken.
+        let TimeSpec::Free { min, max } = self.task.time else {
+            unreachable!("time_from_shape needs a free time");
+        };
+        let shortest = (1.0 / (hi * (1.0 - SLACK)).sqrt()).clamp(min, max);
+        x[self.free_len] = x[self.free_len].max(shortest);
+        x
+    }
+
+    /// The feasible range `[lo, hi]` of `u = 1/t_f²` within the time range: the largest
+    /// lower and the least upper bound over the Simpson nodes and the constraint points
+    /// (each with its own margin) of every leg's rate, acceleration and force limits, and
+    /// with actuator data of the RMS limit (exact) and the force envelope (the largest
+    /// `u` in the range that meets it, by bisection). `lo > hi` when no travel time meets
+    /// every limit.
+    fn feasible_u(&self, decision: &[f64]) -> (f64, f64) {
+        let TimeSpec::Free { min, max } = self.task.time else {
+            unreachable!("time_from_shape needs a free time");
+        };
+        let mut unit = decision.to_vec();
+        unit[self.free_len] = 1.0;
+        let spline = self.spline(&unit);
+        let mut grid = GridSamples::for_grid(&self.grid, self.dim);
+        self.grid
+            .evaluate(&spline, &mut grid)
+            .expect("grid matches the spline");
+        let node_margin = self.task.resolution.node_margin;
+        let nodes: Vec<Option<UnitSample>> = (0..self.grid.len())
+            .map(|k| {
+                let (p, v, a) = (grid.position(k), grid.velocity(k), grid.acceleration(k));
+                self.unit_sample(p, v, a, node_margin)
+            })
+            .collect();
+        let mut points = Vec::with_capacity(self.points.len());
+        let mut p = vec![0.0; self.dim];
+        let (mut v, mut a) = (p.clone(), p.clone());
+        for &s in &self.points {
+            let t = s.clamp(0.0, 1.0);
+            spline.position(t, &mut p).expect("t in range");
+            spline.velocity(t, &mut v).expect("t in range");
+            spline.acceleration(t, &mut a).expect("t in range");
+            points.push(self.unit_sample(&p, &v, &a, self.point_margin));
+        }
+        let samples = || nodes.iter().chain(&points).flatten();
+        let mut range = (1.0 / (max * max), 1.0 / (min * min));
+        let mut meet = |(lo, hi): (f64, f64)| range = (range.0.max(lo), range.1.min(hi));
+        for smp in samples() {
+            meet(smp.affine_range());
+        }
+        let Some(acts) = self.robot.actuators() else {
+            return range;
+        };
+        // RMS force: (1/t_f)∫ f² dt = ∫₀¹ (A·u + G)² ds, a quadratic in u.
+        let integrate = |f: &dyn Fn(&UnitSample, usize) -> f64, i: usize| {
+            let vals: Vec<f64> = nodes
+                .iter()
+                .map(|n| n.as_ref().map_or(0.0, |n| f(n, i)))
+                .collect();
+            self.grid
+                .integrate(spline.dt(), &vals)
+                .expect("values per node")
+        };
+        for (i, act) in acts.iter().enumerate() {
+            let c2 = integrate(&|n, i| n.slope[i] * n.slope[i], i);
+            let c1 = 2.0 * integrate(&|n, i| n.slope[i] * n.stat[i], i);
+            let c0 = integrate(&|n, i| n.stat[i] * n.stat[i], i);
+            let cap = act.continuous_force * (1.0 - node_margin);
+            meet(quadratic_below(c2, c1, c0 - cap * cap));
+        }
+        let (lo, hi) = range;
+        let envelope_holds = |u: f64| samples().all(|smp| smp.within_envelope(acts, u));
+        if lo > hi || envelope_holds(hi) {
+            return range;
+        }
+        // The envelope breaks at hi: the largest u in [lo, hi] where it holds, assuming
+        // it holds at lo (when it does not, the penalties say so at the lo returned).
+        let (mut ok, mut bad) = (lo, hi);
+        for _ in 0..ENVELOPE_BISECTIONS {
+            let mid = 0.5 * (ok + bad);
+            if envelope_holds(mid) {
+                ok = mid;
+            } else {
+                bad = mid;
+            }
+        }
+        (lo, ok)
+    }
+
+    /// One sample of the unit-time path (`p`, `p'`, `p''` in `s`): what the limits at
+    /// `margin` say about `u`; `None` at a singular sample (the evaluation prices it).
+    fn unit_sample(&self, p: &[f64], v: &[f64], a: &[f64], margin: f64) -> Option<UnitSample> {
+        let (x, xd, xdd) = self.task_state(p, v, a);
+        let moving = self.robot.inverse_dynamics(&x, &xd, &xdd).ok()?;
+        let zero = Vector6::zeros();
+        let resting = self.robot.inverse_dynamics(&x, &zero, &zero).ok()?;
+        let [_, _, ldot_max, lddot_max, f_max] = self.tightened_limits(margin);
+        Some(UnitSample {
+            rate: moving.rates.into(),
+            acc: moving.accelerations.into(),
+            slope: (moving.forces - resting.forces).into(),
+            stat: resting.forces.into(),
+            limits: [ldot_max, lddot_max, f_max],
+            margin,
+        })
+    }
+}
+
+/// Bisection steps on the envelope's bound: the bracket shrinks by `2⁻⁶⁰` of itself,
+/// below the rounding of `u`.
+const ENVELOPE_BISECTIONS: usize = 60;
+
+/// One sample of the path at `t_f = 1`: at `u = 1/t_f²` leg `i` has rate
+/// `rate[i]·√u`, acceleration `acc[i]·u` and force `slope[i]·u + stat[i]`.
+struct UnitSample {
+    rate: [f64; 6],
+    acc: [f64; 6],
+    slope: [f64; 6],
+    stat: [f64; 6],
+    /// `[l̇_max, l̈_max, f_max]` tightened by the sample's margin.
+    limits: [f64; 3],
+    /// The margin (node or point) the envelope is tightened by.
+    margin: f64,
+}
+
+impl UnitSample {
+    /// The range of `u` that meets the rate, acceleration and force limits. A force
+    /// limit can bound `u` from below: where the static force `G` is over `f_max`, the
+    /// motion's own inertia (`A` of the other sign) can bring it under, but only fast
+    /// enough (the shortest `time-step` plans do this).
+    fn affine_range(&self) -> (f64, f64) {
+        let [ldot_max, lddot_max, f_max] = self.limits;
+        let (mut lo, mut hi) = (0.0_f64, f64::INFINITY);
+        for i in 0..6 {
+            let rate = self.rate[i].abs();
+            if rate > 0.0 {
+                hi = hi.min((ldot_max / rate).powi(2));
+            }
+            let acc = self.acc[i].abs();
+            if acc > 0.0 {
+                hi = hi.min(lddot_max / acc);
+            }
+            // −f_max ≤ A·u + G ≤ f_max: A·u in [below, above].
+            let (a, g) = (self.slope[i], self.stat[i]);
+            let (below, above) = (-f_max - g, f_max - g);
+            if a > 0.0 {
+                lo = lo.max(below / a);
+                hi = hi.min(above / a);
+            } else if a < 0.0 {
+                lo = lo.max(above / a);
+                hi = hi.min(below / a);
+            } else if below > 0.0 || above < 0.0 {
+                return (f64::INFINITY, 0.0); // a static force over the limit at any speed
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Whether every leg's motor force is within the envelope at its speed, tightened by
+    /// the margin, at `u` (as `actuation.rs` and `constraints.rs` price it).
+    fn within_envelope(&self, acts: &[actuator::Actuator; 6], u: f64) -> bool {
+        let w = u.sqrt();
+        (0..6).all(|i| {
+            let (f, v) = (self.slope[i] * u + self.stat[i], self.rate[i] * w);
+            let a = &acts[i];
+            a.motor_force(f, v).abs() - a.max_force(v) * (1.0 - self.margin) <= 0.0
+        })
+    }
+}
+
+/// The range of `u ≥ 0` where `c2·u² + c1·u + c0 ≤ 0` (`c2 ≥ 0`, an integral of
+/// squares); empty (`lo > hi`) when there is none.
+fn quadratic_below(c2: f64, c1: f64, c0: f64) -> (f64, f64) {
+    const EMPTY: (f64, f64) = (f64::INFINITY, 0.0);
+    if c2 <= 0.0 {
+        return match c1 {
+            c1 if c1 > 0.0 => (0.0, -c0 / c1),
+            c1 if c1 < 0.0 => (-c0 / c1, f64::INFINITY),
+            _ if c0 <= 0.0 => (0.0, f64::INFINITY),
+            _ => EMPTY,
+        };
+    }
+    let disc = c1 * c1 - 4.0 * c2 * c0;
+    if disc < 0.0 {
+        return EMPTY;
+    }
+    // The stable pair of roots.
+    let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
+    let (r1, r2) = if q == 0.0 {
+        (0.0, 0.0)
+    } else {
+        (q / c2, c0 / q)
+    };
+    (r1.min(r2).max(0.0), r1.max(r2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::tests::{TIME_PLAN, problem_on};
+
+    /// The `time-step` task's limits and a time cost on `robot`, plus `extra`.
+    fn time_problem(robot: &str, extra: &str) -> Problem {
+        problem_on(
+            robot,
+            &format!(
+                r#", "limits": {{"l_min": 0.2, "l_max": 3.0, "ldot_max": 0.8, "lddot_max": 1.0,
+                   "f_max": 2500.0}}, "cost": "time"{extra}"#
+            ),
+        )
+    }
+
+    /// A time plan of `robot`'s: `TIME_PLAN` (planned on `chapter-no-spin.json`), or on
+    /// `chapter.json` the one `time.json` planned with seed 1 (within its RMS rating).
+    fn shape(robot: &str) -> Vec<f64> {
+        match robot {
+            "chapter.json" => vec![0.99637, 0.77055, 0.16721, 0.45217, 0.55212, 0.46498],
+            _ => TIME_PLAN.to_vec(),
+        }
+    }
+
+    fn with_t_f(t_f: f64) -> Vec<f64> {
+        at(&TIME_PLAN, t_f)
+    }
+
+    fn at(shape: &[f64], t_f: f64) -> Vec<f64> {
+        let mut d = shape.to_vec();
+        d.push(t_f);
+        d
+    }
+
+    /// The violations at `t_f` of the limits that depend on it: `[l̇, l̈, f, envelope,
+    /// RMS]`.
+    fn timed_violations(p: &Problem, shape: &[f64], t_f: f64) -> [usize; 5] {
+        let v = p.evaluate_uniform(&at(shape, t_f)).violations;
+        [v.ldot_max, v.lddot_max, v.f_max, v.envelope, v.thermal]
+    }
+
+    /// `t_f` from the projection meets every limit, and 1e-6 shorter breaks one: the
+    /// bound is the binding one, not a loose one (the slack kept below it is 5e-10 of
+    /// `t_f`). Returns the limits broken just below it.
+    fn assert_shortest(p: &Problem, shape: &[f64], label: &str) -> [usize; 5] {
+        assert!(p.time_from_shape(), "{label}");
+        let t = p.project(&at(shape, 1.0))[6];
+        assert!(t > 1.0 && t < 30.0, "{label}: {t} inside the time range");
+        assert_eq!(
+            timed_violations(p, shape, t),
+            [0; 5],
+            "{label}: clean at {t}"
+        );
+        let below = timed_violations(p, shape, t * (1.0 - 1e-6));
+        assert_ne!(below, [0; 5], "{label}: {t} is not the shortest");
+        // The evaluation prices a decision as its projection, whatever its t_f below.
+        let (e, e_proj) = (
+            p.evaluate(&at(shape, 1.0)),
+            p.evaluate_uniform(&at(shape, t)),
+        );
+        assert_eq!(e.pseudo_cost, e_proj.pseudo_cost, "{label}");
+        assert_eq!(e.travel_time, t, "{label}");
+        // Idempotent, and a longer t_f is kept (a subdivided refinement's point).
+        assert_eq!(p.project(&at(shape, t))[6], t);
+        assert_eq!(p.project(&at(shape, t + 0.5))[6], t + 0.5);
+        below
+    }
+
+    #[test]
+    fn the_projected_time_is_the_shortest_that_meets_every_limit() {
+        // Without and with actuator data.
+        for robot in ["chapter-no-spin.json", "chapter.json"] {
+            let p = time_problem(robot, "");
+            let below = assert_shortest(&p, &shape(robot), robot);
+            assert!(below[..3].iter().any(|&n| n > 0), "{robot}: {below:?}");
+        }
+    }
+
+    #[test]
+    fn the_drive_limits_bound_the_projected_time_where_they_bind() {
+        // Leg limits far away: only the RMS rating and the force envelope can bind.
+        let limits =
+            r#", "limits": {"ldot_max": 100.0, "lddot_max": 100.0, "f_max": 1e5}, "cost": "time""#;
+        let p = problem_on("chapter.json", limits);
+        let below = assert_shortest(&p, &shape("chapter.json"), "drive");
+        assert_eq!(below, [0, 0, 0, 0, 1], "the RMS rating binds");
+        // The same drive with a rating that never binds: the envelope does (its bound is
+        // the bisection's).
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/robots/chapter.json");
+        let mut robot: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        robot["actuator"]["continuous_force"] = 1e6.into();
+        let file = std::env::temp_dir().join(format!("shortest-time-{}.json", std::process::id()));
+        std::fs::write(&file, robot.to_string()).unwrap();
+        let text = format!(
+            r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0], "goal": [0.8, 0.1, 0.4, 0, 0, 0],
+                "time": {{"free": {{"min": 1.0, "max": 30.0}}}}{limits}}}"#,
+            file.display()
+        );
+        let task: Task = crate::sanity::parse(&text).unwrap();
+        let robot = dynamics::Robot::from_file(&task.robot).unwrap();
+        std::fs::remove_file(&file).unwrap();
+        let p = Problem::new(task, robot).unwrap();
+        let below = assert_shortest(&p, &shape("chapter.json"), "envelope");
+        assert_eq!(below, [0, 0, 0, 1, 0], "the envelope binds");
+    }
+
+    #[test]
+    fn constraint_points_lengthen_the_projected_time() {
+        let p = time_problem("chapter-no-spin.json", "");
+        let t = p.project(&with_t_f(1.0))[6];
+        // The same points as the nodes, but with a 5 % margin: every bound tightens.
+        let nodes: Vec<f64> = (0..=40).map(|k| f64::from(k) / 40.0).collect();
+        let tighter = p.with_constraint_points(nodes, 0.05);
+        let t_points = tighter.project(&with_t_f(1.0))[6];
+        assert!(t_points > t * 1.01, "{t_points} vs {t}");
+        assert_eq!(timed_violations(&tighter, &TIME_PLAN, t_points), [0; 5]);
+    }
+
+    #[test]
+    fn off_or_outside_its_argument_the_decision_is_its_own_time() {
+        let off = time_problem(
+            "chapter-no-spin.json",
+            r#", "search": {"closed_form_time": false}"#,
+        );
+        let energy = problem_on("chapter-no-spin.json", r#", "cost": "energy""#);
+        let timed = time_problem(
+            "chapter-no-spin.json",
+            r#", "timing": "time-optimal", "orientation": "constant""#,
+        );
+        for p in [&off, &energy, &timed] {
+            assert!(!p.time_from_shape());
+            assert_eq!(p.project(&with_t_f(1.0)), with_t_f(1.0));
+        }
+        assert_eq!(off.evaluate(&with_t_f(1.0)).travel_time, 1.0);
+    }
+
+    fn sample(slope: f64, stat: f64) -> UnitSample {
+        UnitSample {
+            rate: [0.0; 6],
+            acc: [0.0; 6],
+            slope: [slope; 6],
+            stat: [stat; 6],
+            limits: [1.0, 1.0, 100.0],
+            margin: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_static_force_over_the_limit_bounds_u_from_below_when_the_motion_unloads_it() {
+        // G = 120 N over f_max = 100 N; the motion takes 40 N per unit u off it:
+        // feasible for u in [0.5, 5.5] (120 − 40u in [−100, 100]).
+        let (lo, hi) = sample(-40.0, 120.0).affine_range();
+        assert!(
+            (lo - 0.5).abs() < 1e-15 && (hi - 5.5).abs() < 1e-15,
+            "{lo} {hi}"
+        );
+        // Loaded further by the motion: no u at all.
+        let (lo, hi) = sample(40.0, 120.0).affine_range();
+        assert!(lo > hi, "{lo} {hi}");
+        // Within the limit at rest: [0, (100 − 20)/40].
+        assert_eq!(sample(40.0, 20.0).affine_range(), (0.0, 2.0));
+        assert!(sample(0.0, 120.0).affine_range().0 > 1e300);
+    }
+
+    #[test]
+    fn the_rms_quadratic_is_solved_for_its_interval() {
+        // (u − 1)(u − 3) = u² − 4u + 3 ≤ 0 on [1, 3].
+        assert_eq!(quadratic_below(1.0, -4.0, 3.0), (1.0, 3.0));
+        // u² + 1 ≤ 0 nowhere; u² − 4 ≤ 0 for u in [0, 2] (u ≥ 0).
+        let (lo, hi) = quadratic_below(1.0, 0.0, 1.0);
+        assert!(lo > hi);
+        assert_eq!(quadratic_below(1.0, 0.0, -4.0), (0.0, 2.0));
+        // No motion: the static RMS alone decides.
+        assert_eq!(quadratic_below(0.0, 0.0, -1.0), (0.0, f64::INFINITY));
+        let (lo, hi) = quadratic_below(0.0, 0.0, 1.0);
+        assert!(lo > hi);
+    }
+}
