@@ -210,6 +210,29 @@ impl Robot {
         self.inverse_dynamics_into(x, xd, xdd, kin)
     }
 
+    /// [`Robot::inverse_dynamics`] at the pose whose kinematics `kin` already holds (from
+    /// [`Robot::inverse_dynamics_with_kinematics`] or [`Robot::kinematics`] at the same
+    /// `x`): the same bits, without computing the kinematics again. For callers that need
+    /// several motions through one pose (the planner's closed-form travel time takes the
+    /// forces at speed and at rest).
+    ///
+    /// `kin.x` must equal `x` (checked in debug builds).
+    ///
+    /// # Errors
+    /// As [`Robot::inverse_dynamics`], except the kinematics' own errors.
+    pub fn inverse_dynamics_at_kinematics(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        kin: &Kinematics,
+    ) -> Result<InverseDynamics, DynamicsError> {
+        debug_assert_eq!(kin.x, *x, "kinematics of another pose");
+        check_finite(xd, "velocity")?;
+        check_finite(xdd, "acceleration")?;
+        self.dynamics_from_kinematics(x, xd, xdd, kin)
+    }
+
     /// The body of both public inverse dynamics (one copy of the hot path, inlined into
     /// each).
     #[inline(always)]
@@ -223,7 +246,18 @@ impl Robot {
         check_finite(xd, "velocity")?;
         check_finite(xdd, "acceleration")?;
         self.kinematics_into(x, kin)?;
-        let kin = &*kin;
+        self.dynamics_from_kinematics(x, xd, xdd, kin)
+    }
+
+    /// The inverse dynamics past the kinematics (inlined into each caller).
+    #[inline(always)]
+    fn dynamics_from_kinematics(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        kin: &Kinematics,
+    ) -> Result<InverseDynamics, DynamicsError> {
         let pm = PlatformMotion::new(x, xd);
         let gdd = Vector3::new(xdd[3], xdd[4], xdd[5]);
         let gd = Vector3::new(xd[3], xd[4], xd[5]);

@@ -53,6 +53,19 @@ pub(crate) fn point_penalty(
     which: PointLimits,
     v: &mut ViolationCounts,
 ) -> f64 {
+    point_penalty_with(problem, spline, which, v, None)
+}
+
+/// [`point_penalty`], the points' inverse dynamics taken from `unit` (the closed-form
+/// time's samples of the same shape at `t_f = 1`, one per point, scaled to the spline's
+/// `t_f`; `problem/shortest_time.rs`) when given, instead of computed.
+pub(crate) fn point_penalty_with(
+    problem: &Problem,
+    spline: &RestToRestSpline,
+    which: PointLimits,
+    v: &mut ViolationCounts,
+    unit: Option<&[Option<crate::problem::UnitNode>]>,
+) -> f64 {
     let geometric = which == PointLimits::Geometric;
     let points = problem.constraint_points();
     if points.is_empty() {
@@ -68,6 +81,7 @@ pub(crate) fn point_penalty(
     let dim = problem.dim();
     let (mut p, mut pv, mut pa) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
     let mut machine = crate::machine::NodeTracker::new(robot, points.len());
+    let mut kin = dynamics::Kinematics::default();
     let mut total = 0.0;
     for (j, &s) in points.iter().enumerate() {
         let t = (spline.t0() + s * spline.duration()).clamp(spline.t0(), spline.tf());
@@ -75,7 +89,11 @@ pub(crate) fn point_penalty(
         spline.velocity(t, &mut pv).expect("t in range");
         spline.acceleration(t, &mut pa).expect("t in range");
         let (x, xd, xdd) = problem.task_state(&p, &pv, &pa);
-        let Ok(id) = robot.inverse_dynamics(&x, &xd, &xdd) else {
+        let id = match unit {
+            None => robot.inverse_dynamics(&x, &xd, &xdd).ok(),
+            Some(u) => u[j].as_ref().map(|n| n.at(spline.duration(), &mut kin)),
+        };
+        let Some(id) = id else {
             v.singular_nodes += 1;
             total += SINGULAR_NODE_PENALTY;
             continue;

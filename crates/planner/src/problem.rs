@@ -8,6 +8,7 @@ use spline::{GridSamples, RestToRestSpline, SampleGrid};
 
 mod evaluate;
 mod shortest_time;
+pub(crate) use shortest_time::UnitNode;
 
 use crate::PlanError;
 use crate::task::{
@@ -486,7 +487,7 @@ impl Problem {
             return crate::timing::evaluate(self, decision, o);
         }
         if self.time_from_shape() {
-            return self.evaluate_uniform(&self.project(decision));
+            return self.evaluate_shortest(decision);
         }
         self.evaluate_uniform(decision)
     }

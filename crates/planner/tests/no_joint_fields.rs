@@ -15,6 +15,9 @@ fn problem(task: &str) -> Problem {
     // with the continuous-feasibility work): the evaluation itself must not have changed.
     t.search.kind = Some(planner::SearchBox::Margin);
     t.resolution.node_margin = 0.05;
+    // ... and the time plan's t_f priced as the decision's coordinate (the closed-form
+    // travel time came later, and changes the time cost's evaluation on purpose).
+    t.search.closed_form_time = false;
     let robot = dynamics::Robot::from_file(&t.robot).unwrap();
     Problem::new(t, robot).unwrap()
 }

@@ -80,6 +80,17 @@ impl Problem {
     /// [`Problem::evaluate`] under the uniform clock `t = s·t_f`, whatever the task's
     /// `timing` (the time-optimal option's mixed cost compares it with its own timing).
     pub(crate) fn evaluate_uniform(&self, decision: &[f64]) -> Evaluation {
+        self.evaluate_uniform_with(decision, None)
+    }
+
+    /// [`Problem::evaluate_uniform`], the nodes' inverse dynamics taken from `unit` (the
+    /// closed-form time's samples of the same shape at `t_f = 1`, scaled to the
+    /// decision's `t_f`; `shortest_time.rs`) when given, instead of computed.
+    pub(super) fn evaluate_uniform_with(
+        &self,
+        decision: &[f64],
+        unit: Option<&super::shortest_time::UnitPath>,
+    ) -> Evaluation {
         let spline = self.spline(decision);
         let mut samples = GridSamples::for_grid(&self.grid, self.dim);
         self.grid
@@ -105,10 +116,16 @@ impl Problem {
                 samples.velocity(k),
                 samples.acceleration(k),
             );
-            let Ok(id) = self
-                .robot
-                .inverse_dynamics_with_kinematics(&x, &xd, &xdd, &mut kin)
-            else {
+            let id = match unit {
+                None => self
+                    .robot
+                    .inverse_dynamics_with_kinematics(&x, &xd, &xdd, &mut kin)
+                    .ok(),
+                Some(unit) => unit.nodes[k]
+                    .as_ref()
+                    .map(|n| n.at(spline.duration(), &mut kin)),
+            };
+            let Some(id) = id else {
                 v.singular_nodes += 1;
                 continue;
             };
@@ -198,11 +215,12 @@ impl Problem {
         // above any cost or graded violation (but below a singular node), per node so
         // that fewer such nodes is still better.
         penalty += v.det_sign_flips as f64 * SIGN_FLIP_NODE_PENALTY;
-        penalty += crate::constraints::point_penalty(
+        penalty += crate::constraints::point_penalty_with(
             self,
             &spline,
             crate::constraints::PointLimits::All,
             &mut v,
+            unit.map(|u| u.points.as_slice()),
         );
         let pseudo_cost = cost + penalty;
         Evaluation {

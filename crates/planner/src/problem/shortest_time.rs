@@ -26,6 +26,7 @@
 //! friction are not affine in `u`).
 
 use super::*;
+use dynamics::{InverseDynamics, Kinematics};
 
 /// Relative slack kept below the bound `u_max`, so the binding limit holds strictly at
 /// the chosen `t_f` (the evaluation's test is `value > limit`, and the quantities at the
@@ -50,19 +51,33 @@ impl Problem {
     /// evaluation. A `t_f` already long enough is kept, so a decision from a problem with
     /// more points (the subdivided refinement's) keeps its travel time on one with fewer.
     pub fn project(&self, decision: &[f64]) -> Vec<f64> {
-        let mut x = decision.to_vec();
         if !self.time_from_shape() {
-            return x;
+            return decision.to_vec();
         }
-        let (_, hi) = self.feasible_u(decision);
+        self.project_with_nodes(decision).0
+    }
+
+    /// [`Problem::project`] and the samples at `t_f = 1` it used, for
+    /// [`Problem::evaluate_shortest`].
+    fn project_with_nodes(&self, decision: &[f64]) -> (Vec<f64>, UnitPath) {
+        let ((_, hi), nodes) = self.feasible_u(decision);
         // The largest feasible u is the shortest time. With no feasible u (lo > hi) the
         // time of hi is kept, and the penalties say what is broken.
         let TimeSpec::Free { min, max } = self.task.time else {
             unreachable!("time_from_shape needs a free time");
         };
         let shortest = (1.0 / (hi * (1.0 - SLACK)).sqrt()).clamp(min, max);
+        let mut x = decision.to_vec();
         x[self.free_len] = x[self.free_len].max(shortest);
-        x
+        (x, nodes)
+    }
+
+    /// [`Problem::evaluate`] under [`Problem::time_from_shape`]: the uniform-clock
+    /// evaluation of the projection, its nodes' inverse dynamics scaled from the
+    /// projection's samples instead of computed a third time.
+    pub(super) fn evaluate_shortest(&self, decision: &[f64]) -> Evaluation {
+        let (x, nodes) = self.project_with_nodes(decision);
+        self.evaluate_uniform_with(&x, Some(&nodes))
     }
 
     /// The feasible range `[lo, hi]` of `u = 1/t_f²` within the time range: the largest
@@ -71,7 +86,7 @@ impl Problem {
     /// with actuator data of the RMS limit (exact) and the force envelope (the largest
     /// `u` in the range that meets it, by bisection). `lo > hi` when no travel time meets
     /// every limit.
-    fn feasible_u(&self, decision: &[f64]) -> (f64, f64) {
+    fn feasible_u(&self, decision: &[f64]) -> ((f64, f64), UnitPath) {
         let TimeSpec::Free { min, max } = self.task.time else {
             unreachable!("time_from_shape needs a free time");
         };
@@ -83,10 +98,10 @@ impl Problem {
             .evaluate(&spline, &mut grid)
             .expect("grid matches the spline");
         let node_margin = self.task.resolution.node_margin;
-        let nodes: Vec<Option<UnitSample>> = (0..self.grid.len())
+        let nodes: Vec<Option<UnitNode>> = (0..self.grid.len())
             .map(|k| {
                 let (p, v, a) = (grid.position(k), grid.velocity(k), grid.acceleration(k));
-                self.unit_sample(p, v, a, node_margin)
+                self.unit_node(p, v, a, node_margin)
             })
             .collect();
         let mut points = Vec::with_capacity(self.points.len());
@@ -97,22 +112,28 @@ impl Problem {
             spline.position(t, &mut p).expect("t in range");
             spline.velocity(t, &mut v).expect("t in range");
             spline.acceleration(t, &mut a).expect("t in range");
-            points.push(self.unit_sample(&p, &v, &a, self.point_margin));
+            points.push(self.unit_node(&p, &v, &a, self.point_margin));
         }
-        let samples = || nodes.iter().chain(&points).flatten();
+        let node_samples = nodes.iter().map(|n| n.as_ref().map(|n| &n.sample));
+        let samples = || {
+            node_samples
+                .clone()
+                .chain(points.iter().map(|n| n.as_ref().map(|n| &n.sample)))
+                .flatten()
+        };
         let mut range = (1.0 / (max * max), 1.0 / (min * min));
         let mut meet = |(lo, hi): (f64, f64)| range = (range.0.max(lo), range.1.min(hi));
         for smp in samples() {
             meet(smp.affine_range());
         }
         let Some(acts) = self.robot.actuators() else {
-            return range;
+            return (range, UnitPath { nodes, points });
         };
         // RMS force: (1/t_f)∫ f² dt = ∫₀¹ (A·u + G)² ds, a quadratic in u.
         let integrate = |f: &dyn Fn(&UnitSample, usize) -> f64, i: usize| {
             let vals: Vec<f64> = nodes
                 .iter()
-                .map(|n| n.as_ref().map_or(0.0, |n| f(n, i)))
+                .map(|n| n.as_ref().map_or(0.0, |n| f(&n.sample, i)))
                 .collect();
             self.grid
                 .integrate(spline.dt(), &vals)
@@ -126,46 +147,137 @@ impl Problem {
             meet(quadratic_below(c2, c1, c0 - cap * cap));
         }
         let (lo, hi) = range;
-        let envelope_holds = |u: f64| samples().all(|smp| smp.within_envelope(acts, u));
-        if lo > hi || envelope_holds(hi) {
-            return range;
+        // The envelope's largest excess over the samples (≤ 0: within it).
+        let excess = |u: f64| {
+            samples()
+                .map(|smp| smp.envelope_excess(acts, u))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        if lo > hi {
+            return (range, UnitPath { nodes, points });
         }
-        // The envelope breaks at hi: the largest u in [lo, hi] where it holds, assuming
-        // it holds at lo (when it does not, the penalties say so at the lo returned).
-        let (mut ok, mut bad) = (lo, hi);
-        for _ in 0..ENVELOPE_BISECTIONS {
-            let mid = 0.5 * (ok + bad);
-            if envelope_holds(mid) {
-                ok = mid;
-            } else {
-                bad = mid;
-            }
+        let g_hi = excess(hi);
+        if g_hi <= 0.0 {
+            return (range, UnitPath { nodes, points });
         }
-        (lo, ok)
+        let g_lo = excess(lo);
+        if g_lo > 0.0 {
+            // Broken even at the longest time in range: the penalties say so there.
+            return ((lo, lo), UnitPath { nodes, points });
+        }
+        let ok = largest_within(excess, (lo, g_lo), (hi, g_hi));
+        ((lo, ok), UnitPath { nodes, points })
     }
 
-    /// One sample of the unit-time path (`p`, `p'`, `p''` in `s`): what the limits at
-    /// `margin` say about `u`; `None` at a singular sample (the evaluation prices it).
-    fn unit_sample(&self, p: &[f64], v: &[f64], a: &[f64], margin: f64) -> Option<UnitSample> {
+    /// One sample of the unit-time path (`p`, `p'`, `p''` in `s`): its inverse dynamics
+    /// at `t_f = 1` and at rest, and what the limits at `margin` say about `u`; `None` at
+    /// a singular sample (the evaluation prices it).
+    fn unit_node(&self, p: &[f64], v: &[f64], a: &[f64], margin: f64) -> Option<UnitNode> {
         let (x, xd, xdd) = self.task_state(p, v, a);
-        let moving = self.robot.inverse_dynamics(&x, &xd, &xdd).ok()?;
+        let mut kin = Kinematics::default();
+        let moving = self
+            .robot
+            .inverse_dynamics_with_kinematics(&x, &xd, &xdd, &mut kin)
+            .ok()?;
         let zero = Vector6::zeros();
-        let resting = self.robot.inverse_dynamics(&x, &zero, &zero).ok()?;
+        let resting = self
+            .robot
+            .inverse_dynamics_at_kinematics(&x, &zero, &zero, &kin)
+            .ok()?;
         let [_, _, ldot_max, lddot_max, f_max] = self.tightened_limits(margin);
-        Some(UnitSample {
+        let sample = UnitSample {
             rate: moving.rates.into(),
             acc: moving.accelerations.into(),
             slope: (moving.forces - resting.forces).into(),
             stat: resting.forces.into(),
             limits: [ldot_max, lddot_max, f_max],
             margin,
+        };
+        Some(UnitNode {
+            moving,
+            resting: resting.forces,
+            kin,
+            sample,
         })
     }
 }
 
-/// Bisection steps on the envelope's bound: the bracket shrinks by `2⁻⁶⁰` of itself,
-/// below the rounding of `u`.
-const ENVELOPE_BISECTIONS: usize = 60;
+/// The samples at `t_f = 1` of one shape: at the Simpson nodes and at the problem's
+/// constraint points, in their order (`None` where singular).
+pub(crate) struct UnitPath {
+    pub(super) nodes: Vec<Option<UnitNode>>,
+    pub(super) points: Vec<Option<UnitNode>>,
+}
+
+/// A sample of the path at `t_f = 1` as the evaluation needs it: the inverse dynamics
+/// there and at rest, and the kinematics (for the machine limits).
+pub(crate) struct UnitNode {
+    moving: InverseDynamics,
+    resting: Vector6<f64>,
+    kin: Kinematics,
+    sample: UnitSample,
+}
+
+impl UnitNode {
+    /// The inverse dynamics of this pose on the same path run in `t_f` (`l̇ ∝ 1/t_f`,
+    /// `l̈ ∝ 1/t_f²`, `f = G + A/t_f²`), its kinematics written into `kin`.
+    pub(crate) fn at(&self, t_f: f64, kin: &mut Kinematics) -> InverseDynamics {
+        kin.clone_from(&self.kin);
+        let w = 1.0 / t_f;
+        let u = w * w;
+        InverseDynamics {
+            forces: self.resting + (self.moving.forces - self.resting) * u,
+            rates: self.moving.rates * w,
+            accelerations: self.moving.accelerations * u,
+            ..self.moving
+        }
+    }
+}
+
+/// The search for the envelope's bound stops when the bracket is this fraction of `u`:
+/// `t_f` within `5e-11` of itself of the bound, well inside [`SLACK`].
+const ENVELOPE_TOLERANCE: f64 = 1e-10;
+/// At most this many steps of that search (bisection needs about 35 from the time
+/// range's bracket; the Illinois steps, a few where the excess is smooth).
+const ENVELOPE_STEPS: usize = 40;
+
+/// The largest `u` found in `[a, b]` with `g(u) ≤ 0`, from `g(a) ≤ 0 < g(b)`: the
+/// Illinois variant of regula falsi, which keeps the bracket, so the `u` returned always
+/// has `g(u) ≤ 0` (if the steps run out, the bound is only less tight). The motor force
+/// jumps where the power changes sign (`η` to `1/η`); a jump only slows the steps.
+fn largest_within(
+    g: impl Fn(f64) -> f64,
+    (mut a, mut ga): (f64, f64),
+    (mut b, mut gb): (f64, f64),
+) -> f64 {
+    let mut kept = 0i8; // +1: b kept by the last step, −1: a kept
+    for _ in 0..ENVELOPE_STEPS {
+        if b - a <= ENVELOPE_TOLERANCE * b {
+            break;
+        }
+        let mut c = b - gb * (b - a) / (gb - ga);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let gc = g(c);
+        if gc <= 0.0 {
+            a = c;
+            ga = gc;
+            if kept == 1 {
+                gb *= 0.5; // b kept twice: pull the next step towards it
+            }
+            kept = 1;
+        } else {
+            b = c;
+            gb = gc;
+            if kept == -1 {
+                ga *= 0.5;
+            }
+            kept = -1;
+        }
+    }
+    a
+}
 
 /// One sample of the path at `t_f = 1`: at `u = 1/t_f²` leg `i` has rate
 /// `rate[i]·√u`, acceleration `acc[i]·u` and force `slope[i]·u + stat[i]`.
@@ -213,15 +325,18 @@ impl UnitSample {
         (lo, hi)
     }
 
-    /// Whether every leg's motor force is within the envelope at its speed, tightened by
-    /// the margin, at `u` (as `actuation.rs` and `constraints.rs` price it).
-    fn within_envelope(&self, acts: &[actuator::Actuator; 6], u: f64) -> bool {
+    /// The largest excess of a leg's motor force over the envelope at its speed,
+    /// tightened by the margin, at `u` (as `actuation.rs` and `constraints.rs` price it;
+    /// ≤ 0 when every leg is within it).
+    fn envelope_excess(&self, acts: &[actuator::Actuator; 6], u: f64) -> f64 {
         let w = u.sqrt();
-        (0..6).all(|i| {
-            let (f, v) = (self.slope[i] * u + self.stat[i], self.rate[i] * w);
-            let a = &acts[i];
-            a.motor_force(f, v).abs() - a.max_force(v) * (1.0 - self.margin) <= 0.0
-        })
+        (0..6)
+            .map(|i| {
+                let (f, v) = (self.slope[i] * u + self.stat[i], self.rate[i] * w);
+                let a = &acts[i];
+                a.motor_force(f, v).abs() - a.max_force(v) * (1.0 - self.margin)
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 }
 
@@ -314,6 +429,23 @@ mod tests {
         );
         assert_eq!(e.pseudo_cost, e_proj.pseudo_cost, "{label}");
         assert_eq!(e.travel_time, t, "{label}");
+        // Its nodes are scaled from the t_f = 1 samples, not computed at t: the same up
+        // to rounding (1e-12 relative: a sum of 45 nodes of terms of order 1e3 N).
+        assert_eq!(e.violations, e_proj.violations, "{label}");
+        for (a, b) in [
+            (e.force_integral, e_proj.force_integral),
+            (e.actuator_energy, e_proj.actuator_energy),
+            (e.literal_energy, e_proj.literal_energy),
+        ] {
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+                "{label}: {a} vs {b}"
+            );
+        }
+        assert_eq!(
+            e.electrical_energy.is_some(),
+            e_proj.electrical_energy.is_some()
+        );
         // Idempotent, and a longer t_f is kept (a subdivided refinement's point).
         assert_eq!(p.project(&at(shape, t))[6], t);
         assert_eq!(p.project(&at(shape, t + 0.5))[6], t + 0.5);
@@ -416,6 +548,18 @@ mod tests {
         // Within the limit at rest: [0, (100 − 20)/40].
         assert_eq!(sample(40.0, 20.0).affine_range(), (0.0, 2.0));
         assert!(sample(0.0, 120.0).affine_range().0 > 1e300);
+    }
+
+    #[test]
+    fn the_envelope_search_keeps_its_bracket() {
+        // Smooth: u² − 2 on [0, 4], the root √2 to the tolerance, from below.
+        let g = |u: f64| u * u - 2.0;
+        let u = largest_within(g, (0.0, g(0.0)), (4.0, g(4.0)));
+        assert!(g(u) <= 0.0 && u > 2f64.sqrt() * (1.0 - 1e-9), "{u}");
+        // A jump (the motor force's η switch): never past it, and close below it.
+        let jump = |u: f64| if u < 1.5 { -1.0 } else { 1.0 };
+        let u = largest_within(jump, (0.0, -1.0), (4.0, 1.0));
+        assert!(u < 1.5 && u > 1.5 * (1.0 - 1e-6), "{u}");
     }
 
     #[test]
