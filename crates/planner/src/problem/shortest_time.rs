@@ -7,31 +7,36 @@
 //! - `l̇ = l'(s)·√u`, so `|l̇| ≤ l̇_max` ⇔ `u ≤ (l̇_max / l')²`;
 //! - `l̈ = l''(s)·u`, so `|l̈| ≤ l̈_max` ⇔ `u ≤ l̈_max / |l''|`;
 //! - `f = A(s)·u + G(s)`: the inverse dynamics is `M ẍ + D ẋ + G` with `D ẋ` quadratic in
-//!   the rates, so `A = f(u = 1) − f(u = 0)`, and `|f| ≤ f_max` ⇔ `u ≤ (f_max − G)/A`
-//!   for `A > 0`, `u ≤ (f_max + G)/|A|` for `A < 0` (and no `u` at all if `|G| > f_max`).
+//!   the rates, so `A = f(u = 1) − f(u = 0)`, and `|f| ≤ f_max` is an interval of `u`.
+//!   It can have a lower end: where the static force `G` of a pose is over `f_max`, the
+//!   motion's inertia (`A` of the other sign) brings it under, but only fast enough.
+//! - With actuator data, the RMS rating `(1/t_f)∫ f² dt = ∫₀¹ (A·u + G)² ds` is a
+//!   quadratic in `u` (an interval again), and the force–speed envelope is checked on the
+//!   same samples at any `u` without another inverse dynamics; its bound is found by a
+//!   bracketing root search.
 //!
 //! Every other limit the evaluation prices (lengths, `det(Jacob)`, joint angles, leg
-//! interference) depends on the shape alone. So the feasible travel times of a shape
-//! are exactly `t_f ≥ 1/√u_max` (`u_max` the least of the bounds above), and the
-//! cheapest is that one, clamped into the task's `time.free` range. [`Problem::evaluate`]
-//! evaluates `project(x)`: the decision with its `t_f` raised to the shape's shortest
-//! where it is shorter. The pseudo-cost is then `max(t_f, t_f*(shape))` plus the shape's
-//! own penalties: it has no step or wall in `t_f`, and below `t_f*` it depends on the
-//! shape alone, so the optimisers search the shape. The stages that take a point out of
-//! an optimiser project it, so every decision the planner keeps carries the `t_f` it was
-//! priced at.
+//! interference) depends on the shape alone. So the shortest feasible travel time of a
+//! shape is the one of the largest feasible `u`, clamped into the task's `time.free`
+//! range. [`Problem::evaluate`] evaluates `project(x)`: the decision with its `t_f`
+//! raised to the shape's shortest where it is shorter. The pseudo-cost is then
+//! `max(t_f, t_f*(shape))` plus the shape's own penalties: it has no step or wall in
+//! `t_f` below the shape's longest feasible one, and below `t_f*` it depends on the shape
+//! alone, so the optimisers search the shape. The stages that take a point out of an
+//! optimiser project it, so every decision the planner keeps carries the `t_f` it was
+//! priced at. The evaluation at the chosen `t_f` scales the `t_f = 1` samples instead of
+//! computing the inverse dynamics a third time.
 //!
-//! It applies only where the argument holds: the time cost, the uniform clock, a free
-//! time and a robot without actuator data (the drive's force–speed envelope and its
-//! friction are not affine in `u`).
+//! It applies under the time cost, the uniform clock and a free time (docs/planner.md,
+//! "Travel time in closed form").
 
 use super::*;
 use dynamics::{InverseDynamics, Kinematics};
 
-/// Relative slack kept below the bound `u_max`, so the binding limit holds strictly at
-/// the chosen `t_f` (the evaluation's test is `value > limit`, and the quantities at the
-/// chosen `t_f` are recomputed, with rounding of order 1e-16): `t_f` is longer by
-/// 5e-10 of itself, far below any gap the planner measures.
+/// Relative slack kept below the bound on `u`, so the binding limit holds strictly at the
+/// chosen `t_f` (the evaluation's test is `value > limit`, and the quantities at the
+/// chosen `t_f`, scaled here or computed by the dense check, carry rounding of order
+/// 1e-16): `t_f` is longer by 5e-10 of itself, far below any gap the planner measures.
 const SLACK: f64 = 1e-9;
 
 impl Problem {
@@ -84,8 +89,8 @@ impl Problem {
     /// lower and the least upper bound over the Simpson nodes and the constraint points
     /// (each with its own margin) of every leg's rate, acceleration and force limits, and
     /// with actuator data of the RMS limit (exact) and the force envelope (the largest
-    /// `u` in the range that meets it, by bisection). `lo > hi` when no travel time meets
-    /// every limit.
+    /// `u` in the range that meets it, by [`largest_within`]). `lo > hi` when no travel
+    /// time meets every limit.
     fn feasible_u(&self, decision: &[f64]) -> ((f64, f64), UnitPath) {
         let TimeSpec::Free { min, max } = self.task.time else {
             unreachable!("time_from_shape needs a free time");
@@ -471,7 +476,7 @@ mod tests {
         let below = assert_shortest(&p, &shape("chapter.json"), "drive");
         assert_eq!(below, [0, 0, 0, 0, 1], "the RMS rating binds");
         // The same drive with a rating that never binds: the envelope does (its bound is
-        // the bisection's).
+        // the root search's).
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/robots/chapter.json");
         let mut robot: serde_json::Value =
@@ -479,15 +484,9 @@ mod tests {
         robot["actuator"]["continuous_force"] = 1e6.into();
         let file = std::env::temp_dir().join(format!("shortest-time-{}.json", std::process::id()));
         std::fs::write(&file, robot.to_string()).unwrap();
-        let text = format!(
-            r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0], "goal": [0.8, 0.1, 0.4, 0, 0, 0],
-                "time": {{"free": {{"min": 1.0, "max": 30.0}}}}{limits}}}"#,
-            file.display()
-        );
-        let task: Task = crate::sanity::parse(&text).unwrap();
-        let robot = dynamics::Robot::from_file(&task.robot).unwrap();
+        // An absolute path replaces problem_on's robot directory (Path::join).
+        let p = problem_on(file.to_str().unwrap(), limits);
         std::fs::remove_file(&file).unwrap();
-        let p = Problem::new(task, robot).unwrap();
         let below = assert_shortest(&p, &shape("chapter.json"), "envelope");
         assert_eq!(below, [0, 0, 0, 1, 0], "the envelope binds");
     }
