@@ -377,11 +377,12 @@ pub struct SearchSpec {
     /// "Multi-basin refinement".
     #[serde(skip_serializing_if = "is_default_basins")]
     pub basins: usize,
-    /// Under the time cost and the uniform clock, the travel time of every candidate path
-    /// is the shortest its shape allows within the rate, acceleration and force limits,
-    /// in closed form (they are affine in `1/t_f²`), instead of a searched coordinate; the
-    /// decision's `t_f` is then output only. Default `true`; it does not apply to robots
-    /// with actuator data. See docs/planner.md, "Travel time in closed form".
+    /// Under the time cost, the uniform clock and a free time, the travel time of every
+    /// candidate path is the shortest its shape allows within the limits that depend on
+    /// it (leg rate, acceleration and force, which are intervals of `1/t_f²` in closed
+    /// form; with actuator data also the RMS rating and the force envelope), instead of a
+    /// searched coordinate: a decision's `t_f` below that is raised to it. Default
+    /// `true`. See docs/planner.md, "Travel time in closed form".
     #[serde(skip_serializing_if = "is_true")]
     pub closed_form_time: bool,
 }
