@@ -199,8 +199,9 @@ impl Problem {
             margin,
         };
         Some(UnitNode {
-            moving,
-            resting: resting.forces,
+            lengths: moving.lengths,
+            det_jacobian: moving.det_jacobian,
+            pivot_ratio: moving.pivot_ratio,
             kin,
             sample,
         })
@@ -214,11 +215,13 @@ pub(crate) struct UnitPath {
     pub(super) points: Vec<Option<UnitNode>>,
 }
 
-/// A sample of the path at `t_f = 1` as the evaluation needs it: the inverse dynamics
-/// there and at rest, and the kinematics (for the machine limits).
+/// A sample of the path at `t_f = 1` as the evaluation needs it: what its inverse
+/// dynamics there and at rest say (`sample`), what does not depend on the motion, and the
+/// kinematics (for the machine limits).
 pub(crate) struct UnitNode {
-    moving: InverseDynamics,
-    resting: Vector6<f64>,
+    lengths: Vector6<f64>,
+    det_jacobian: f64,
+    pivot_ratio: f64,
     kin: Kinematics,
     sample: UnitSample,
 }
@@ -230,11 +233,14 @@ impl UnitNode {
         kin.clone_from(&self.kin);
         let w = 1.0 / t_f;
         let u = w * w;
+        let s = &self.sample;
         InverseDynamics {
-            forces: self.resting + (self.moving.forces - self.resting) * u,
-            rates: self.moving.rates * w,
-            accelerations: self.moving.accelerations * u,
-            ..self.moving
+            forces: Vector6::from(s.stat) + Vector6::from(s.slope) * u,
+            lengths: self.lengths,
+            rates: Vector6::from(s.rate) * w,
+            accelerations: Vector6::from(s.acc) * u,
+            det_jacobian: self.det_jacobian,
+            pivot_ratio: self.pivot_ratio,
         }
     }
 }
