@@ -84,6 +84,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod archive;
 mod bounds;
 mod error;
 mod objective;
@@ -91,6 +92,7 @@ mod observe;
 mod settings;
 mod solver;
 
+pub use archive::Archive;
 pub use bounds::{BoundHandling, Bounds};
 pub use error::PsoError;
 pub use objective::{Objective, TryFn};

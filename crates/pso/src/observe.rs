@@ -133,6 +133,10 @@ pub struct PsoResult {
     /// order (the global best is one of them), e.g. to refine several distinct optima
     /// rather than the best one only.
     pub personal_bests: Vec<PersonalBest>,
+    /// The archive of distinct good points visited during the run, cheapest first
+    /// ([`Settings::archive`](crate::Settings::archive); empty when it is off). Its first
+    /// point is the best one.
+    pub archive: Vec<PersonalBest>,
     /// Wall time of the run.
     pub elapsed: Duration,
 }

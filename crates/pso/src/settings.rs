@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{BoundHandling, PsoError};
+use crate::{Archive, BoundHandling, PsoError};
 
 /// SPSO-2011 inertia weight `w = 1 / (2 ln 2) ≈ 0.7213`.
 pub const SPSO2011_INERTIA: f64 = 0.721_347_520_444_481_7;
@@ -60,6 +60,9 @@ pub struct Settings {
     pub seed: u64,
     /// Keep a [`HistoryEntry`](crate::HistoryEntry) per iteration in the result.
     pub record_history: bool,
+    /// Keep an archive of distinct good points visited during the run
+    /// ([`PsoResult::archive`](crate::PsoResult::archive)); `None` (default): off.
+    pub archive: Option<Archive>,
 }
 
 impl Default for Settings {
@@ -79,6 +82,7 @@ impl Default for Settings {
             bound_handling: BoundHandling::Clamp,
             seed: 0,
             record_history: false,
+            archive: None,
         }
     }
 }
@@ -324,6 +328,17 @@ impl Settings {
             self.topology
         {
             return Err(invalid("topology.neighbours", "must be >= 1".into()));
+        }
+        if let Some(a) = self.archive {
+            if a.capacity == 0 {
+                return Err(invalid("archive.capacity", "must be >= 1".into()));
+            }
+            if !(a.separation > 0.0 && a.separation <= 1.0) {
+                return Err(invalid(
+                    "archive.separation",
+                    format!("must be in (0, 1], got {}", a.separation),
+                ));
+            }
         }
         match self.velocity_clamp {
             VelocityClamp::None => {}

@@ -13,6 +13,8 @@ use crate::{
 
 mod moves;
 
+use crate::archive::Kept;
+
 use moves::{ball_offset, clamp_velocity, draw, relative_change, ring_bests};
 
 /// A configured run: settings, search box, optional initial guesses and an
@@ -221,6 +223,12 @@ impl<'a, B: Observer> Solver<'a, B> {
                 *c = f64::INFINITY;
             }
         }
+        let mut archive = s.archive.map(|a| Kept::new(a, lo, hi));
+        if let Some(a) = archive.as_mut() {
+            for (xi, &c) in x.chunks_exact(d).zip(&cost) {
+                a.offer(xi, c);
+            }
+        }
         let mut pbest = x.clone();
         let mut pcost = cost.clone();
         let mut best = 0;
@@ -355,6 +363,11 @@ impl<'a, B: Observer> Solver<'a, B> {
 
             eval(&x[..active * d], &mut cost[..active]).map_err(PsoError::Objective)?;
 
+            if let Some(a) = archive.as_mut() {
+                for (xi, &c) in x[..active * d].chunks_exact(d).zip(&cost[..active]) {
+                    a.offer(xi, c);
+                }
+            }
             let previous = pcost[best];
             for i in 0..active {
                 let c = if cost[i].is_finite() {
@@ -401,6 +414,7 @@ impl<'a, B: Observer> Solver<'a, B> {
                     cost,
                 })
                 .collect(),
+            archive: archive.map(Kept::into_sorted).unwrap_or_default(),
             elapsed: start.elapsed(),
         })
     }

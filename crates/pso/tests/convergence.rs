@@ -204,3 +204,61 @@ fn initial_guess_is_used() {
     assert_eq!(r.best_position, vec![1.0; 6]);
     assert_eq!(r.evaluations, 40);
 }
+
+#[test]
+fn the_archive_keeps_the_best_and_a_second_well_the_swarm_left() {
+    // Two wells: the global one at a = (−3, −3), a local one 0.5 higher at b = (3, 3).
+    let f = |x: &[f64]| {
+        let d = |c: f64| x.iter().map(|v| (v - c).powi(2)).sum::<f64>();
+        d(-3.0).min(d(3.0) + 0.5)
+    };
+    let bounds = Bounds::uniform(2, -5.0, 5.0).unwrap();
+    let s = Settings {
+        max_iterations: 200,
+        archive: Some(pso::Archive {
+            capacity: 6,
+            separation: 0.2,
+        }),
+        ..spso(Topology::Global)
+    };
+    let r = Solver::new(&s, &bounds).run_sequential(&f).unwrap();
+    let near = |p: &[f64], c: f64| p.iter().all(|v| (v - c).abs() < 0.5);
+    // The swarm converged onto a: every final personal best lies in its well's half.
+    assert!(near(&r.best_position, -3.0), "{:?}", r.best_position);
+    assert!(
+        r.personal_bests
+            .iter()
+            .all(|p| p.position[0] + p.position[1] < 0.0),
+        "a particle still holds the second well"
+    );
+    // The archive's first point is the run's best, and it kept the second well.
+    assert_eq!(r.archive[0].position, r.best_position);
+    assert_eq!(r.archive[0].cost, r.best_cost);
+    let second = r
+        .archive
+        .iter()
+        .find(|p| near(&p.position, 3.0))
+        .expect("the archive kept a point in the second well");
+    assert!(second.cost < 0.5 + 0.5, "{second:?}");
+    // Members are pairwise at least the separation apart (2 of the width 10).
+    for (i, a) in r.archive.iter().enumerate() {
+        for b in &r.archive[i + 1..] {
+            let d = a
+                .position
+                .iter()
+                .zip(&b.position)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(d >= 2.0, "{a:?} {b:?}");
+        }
+    }
+    // Without the option there is no archive.
+    let off = Settings { archive: None, ..s };
+    assert!(
+        Solver::new(&off, &bounds)
+            .run_sequential(&f)
+            .unwrap()
+            .archive
+            .is_empty()
+    );
+}

@@ -3,8 +3,8 @@
 mod common;
 use common::{fingerprint, rastrigin};
 use pso::{
-    BoundHandling, Bounds, InitialVelocity, RandomDistribution, Settings, Solver, Topology,
-    Variant, VelocityClamp,
+    Archive, BoundHandling, Bounds, InitialVelocity, RandomDistribution, Settings, Solver,
+    Topology, Variant, VelocityClamp,
 };
 
 fn configs() -> Vec<Settings> {
@@ -33,6 +33,10 @@ fn configs() -> Vec<Settings> {
         Settings {
             random: RandomDistribution::Normal,
             max_evaluations: Some(1_000),
+            archive: Some(Archive {
+                capacity: 8,
+                separation: 0.1,
+            }),
             ..base
         },
     ]

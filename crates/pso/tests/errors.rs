@@ -131,6 +131,23 @@ fn invalid_settings_name_the_setting() {
         }),
         "velocity_clamp"
     );
+    for (capacity, separation, field) in [
+        (0, 0.1, "archive.capacity"),
+        (4, 0.0, "archive.separation"),
+        (4, 1.5, "archive.separation"),
+        (4, f64::NAN, "archive.separation"),
+    ] {
+        assert_eq!(
+            setting_error(Settings {
+                archive: Some(pso::Archive {
+                    capacity,
+                    separation
+                }),
+                ..d()
+            }),
+            field
+        );
+    }
     assert!(d().validate().is_ok());
 }
 

@@ -24,7 +24,8 @@ pub fn rastrigin(x: &[f64]) -> f64 {
 }
 
 /// Bit patterns of everything in a result except the wall time.
-pub fn fingerprint(r: &PsoResult) -> (Vec<u64>, u64, usize, u64, Vec<u64>, Vec<u64>) {
+#[allow(clippy::type_complexity)]
+pub fn fingerprint(r: &PsoResult) -> (Vec<u64>, u64, usize, u64, Vec<u64>, Vec<u64>, Vec<u64>) {
     (
         r.best_position.iter().map(|v| v.to_bits()).collect(),
         r.best_cost.to_bits(),
@@ -35,6 +36,10 @@ pub fn fingerprint(r: &PsoResult) -> (Vec<u64>, u64, usize, u64, Vec<u64>, Vec<u
             .map(|h| h.iter().map(|e| e.best_cost.to_bits()).collect())
             .unwrap_or_default(),
         r.personal_bests
+            .iter()
+            .flat_map(|p| p.position.iter().chain([&p.cost]).map(|v| v.to_bits()))
+            .collect(),
+        r.archive
             .iter()
             .flat_map(|p| p.position.iter().chain([&p.cost]).map(|v| v.to_bits()))
             .collect(),
