@@ -11,8 +11,8 @@
 /// optimum and spend a refinement twice on one basin.
 pub(crate) const BASIN_SEPARATION: f64 = 0.05;
 
-/// Largest box-normalised coordinate difference of `a` and `b` (0 for a zero-width
-/// coordinate).
+/// Largest box-normalised coordinate difference of `a` and `b` over the coordinates the
+/// slices cover (0 for a zero-width coordinate).
 fn normalised_distance(a: &[f64], b: &[f64], lower: &[f64], upper: &[f64]) -> f64 {
     a.iter()
         .zip(b)
@@ -28,32 +28,39 @@ fn normalised_distance(a: &[f64], b: &[f64], lower: &[f64], upper: &[f64]) -> f6
 /// in the order of their costs (ties by particle index; infinite costs left out), each
 /// taken when it lies at least [`BASIN_SEPARATION`] from every point taken before, until
 /// there are `k`. Fewer when the swarm has fewer distinct optima; `k = 1` is the swarm's
-/// best alone.
+/// best alone. Distance is measured in the first `coordinates` coordinates only
+/// ([`Problem::shape_coordinates`](crate::Problem::shape_coordinates): a `t_f` that the
+/// shape decides does not make two points distinct).
 pub(crate) fn distinct_starts(
     swarm: &pso::PsoResult,
     bounds: &pso::Bounds,
     k: usize,
+    coordinates: usize,
 ) -> Vec<Vec<f64>> {
     let mut starts = vec![swarm.best_position.clone()];
     if k <= 1 {
         return starts;
     }
-    let mut order: Vec<&pso::PersonalBest> = swarm
-        .personal_bests
-        .iter()
-        .filter(|p| p.cost.is_finite())
-        .collect();
+    // The swarm's archive of distinct points visited during the run when it kept one
+    // (`optimizer.archive`), else its final personal bests.
+    let candidates = if swarm.archive.is_empty() {
+        &swarm.personal_bests
+    } else {
+        &swarm.archive
+    };
+    let mut order: Vec<&pso::PersonalBest> =
+        candidates.iter().filter(|p| p.cost.is_finite()).collect();
     // A stable sort keeps particle order among equal costs.
     order.sort_by(|a, b| a.cost.total_cmp(&b.cost));
-    let (lower, upper) = (bounds.lower(), bounds.upper());
+    let n = coordinates.min(bounds.dim());
+    let (lower, upper) = (&bounds.lower()[..n], &bounds.upper()[..n]);
     for p in order {
         if starts.len() >= k {
             break;
         }
-        if starts
-            .iter()
-            .all(|s| normalised_distance(s, &p.position, lower, upper) >= BASIN_SEPARATION)
-        {
+        if starts.iter().all(|s| {
+            normalised_distance(&s[..n], &p.position[..n], lower, upper) >= BASIN_SEPARATION
+        }) {
             starts.push(p.position.clone());
         }
     }
@@ -99,15 +106,46 @@ mod tests {
             (vec![5.0, 0.5], 3.0),           // 5: a duplicate of 0
         ];
         let r = result(1, &bests);
-        assert_eq!(distinct_starts(&r, &bounds, 1), vec![vec![1.0, 0.5]]);
+        assert_eq!(distinct_starts(&r, &bounds, 1, 2), vec![vec![1.0, 0.5]]);
         assert_eq!(
-            distinct_starts(&r, &bounds, 2),
+            distinct_starts(&r, &bounds, 2, 2),
             vec![vec![1.0, 0.5], vec![1.0, 0.56]]
         );
         // Asking for more than there are gives the distinct finite ones.
         assert_eq!(
-            distinct_starts(&r, &bounds, 10),
+            distinct_starts(&r, &bounds, 10, 2),
             vec![vec![1.0, 0.5], vec![1.0, 0.56], vec![5.0, 0.5]]
+        );
+    }
+
+    #[test]
+    fn a_coordinate_left_out_does_not_make_points_distinct() {
+        // The second coordinate plays t_f: the two points differ in it only.
+        let bounds = pso::Bounds::new(vec![0.0, 0.0], vec![1.0, 1.0]).unwrap();
+        let r = result(0, &[(vec![0.5, 0.1], 1.0), (vec![0.5, 0.9], 2.0)]);
+        assert_eq!(distinct_starts(&r, &bounds, 4, 2).len(), 2);
+        assert_eq!(distinct_starts(&r, &bounds, 4, 1), vec![vec![0.5, 0.1]]);
+    }
+
+    #[test]
+    fn the_swarm_archive_replaces_the_personal_bests_when_it_was_kept() {
+        let bounds = pso::Bounds::new(vec![0.0, 0.0], vec![1.0, 1.0]).unwrap();
+        // Final personal bests all in one place; the archive holds a second region.
+        let mut r = result(0, &[(vec![0.5, 0.5], 1.0), (vec![0.51, 0.5], 1.1)]);
+        assert_eq!(distinct_starts(&r, &bounds, 4, 2).len(), 1);
+        r.archive = vec![
+            pso::PersonalBest {
+                position: vec![0.5, 0.5],
+                cost: 1.0,
+            },
+            pso::PersonalBest {
+                position: vec![0.1, 0.9],
+                cost: 3.0,
+            },
+        ];
+        assert_eq!(
+            distinct_starts(&r, &bounds, 4, 2),
+            vec![vec![0.5, 0.5], vec![0.1, 0.9]]
         );
     }
 
@@ -131,6 +169,30 @@ mod tests {
             }
         }
         assert!(task("-1").unwrap_err().to_string().contains("basins"));
+        // The swarm's archive: the planner's cap, and pso's own checks, name the field.
+        let archive = |a: &str| {
+            let text = format!(
+                r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0],
+                    "goal": [0.8, 0.1, 0.4, 0, 0, 0], "optimizer": {{"archive": {a}}}}}"#,
+                robot.display()
+            );
+            crate::sanity::parse(&text).and_then(|t| t.validate().map(|()| t))
+        };
+        let kept = archive(r#"{"capacity": 16, "separation": 0.3}"#).unwrap();
+        assert_eq!(kept.optimizer.archive.map(|a| a.capacity), Some(16));
+        match archive(r#"{"capacity": 1025, "separation": 0.3}"#) {
+            Err(crate::TaskError::Invalid { field, .. }) => {
+                assert_eq!(field, "optimizer.archive.capacity")
+            }
+            other => panic!("{other:?}"),
+        }
+        for bad in [
+            r#"{"capacity": 0, "separation": 0.3}"#,
+            r#"{"capacity": 4, "separation": 0}"#,
+        ] {
+            let e = archive(bad).unwrap_err().to_string();
+            assert!(e.contains("archive."), "{bad}: {e}");
+        }
     }
 
     #[test]

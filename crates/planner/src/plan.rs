@@ -358,8 +358,12 @@ fn global_stage<B: pso::Observer>(
         }
     }
     let best = best_extra.as_ref().unwrap_or(&swarm);
-    let basins =
-        crate::basins::distinct_starts(best, problem.bounds(), problem.task().search.basins);
+    let basins = crate::basins::distinct_starts(
+        best,
+        problem.bounds(),
+        problem.task().search.basins,
+        problem.shape_coordinates(),
+    );
     let (mut refined, mut refine, mut alternatives) =
         match crate::refine::refine_keeping_alternatives(problem, &basins)? {
             Some((x, report, others)) => (x, Some(report), others),

@@ -398,6 +398,9 @@ fn is_true(v: &bool) -> bool {
 pub const DEFAULT_BASINS: usize = 4;
 /// Largest accepted `search.basins` (each is a refinement run of its own).
 pub const MAX_BASINS: usize = 64;
+/// Largest accepted `optimizer.archive.capacity`: every evaluation is compared with each
+/// member, and the refinement starts from the first [`MAX_BASINS`] at most.
+pub const MAX_ARCHIVE: usize = 1024;
 
 fn is_zero(v: &u64) -> bool {
     *v == 0

@@ -269,7 +269,12 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
         .initial_guess(off.straight_line_guess())
         .run(&off)
         .unwrap();
-    let basins = crate::basins::distinct_starts(&swarm, off.bounds(), off.task().search.basins);
+    let basins = crate::basins::distinct_starts(
+        &swarm,
+        off.bounds(),
+        off.task().search.basins,
+        off.shape_coordinates(),
+    );
     let (want, _) = crate::refine::refine(&off, &basins)
         .unwrap()
         .expect("refine is on");
@@ -391,7 +396,8 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
         r3.evaluations,
         r3.basins.iter().map(|b| b.evaluations).sum::<u64>()
     );
-    let others = crate::basins::distinct_starts(&multi.swarm, three.bounds(), 3);
+    let others =
+        crate::basins::distinct_starts(&multi.swarm, three.bounds(), 3, three.shape_coordinates());
     for (b, start) in r3.basins.iter().zip(&others) {
         assert_eq!(b.cost_before, three.evaluate(start).pseudo_cost);
         assert!(b.cost_after <= b.cost_before, "each refinement never worse");
@@ -461,4 +467,32 @@ fn global_stage_on(p: &Problem, threads: usize) -> GlobalOutcome {
     in_pool(threads, || {
         global_stage(p, &settings, p.straight_line_guess(), pso::NoObserver).unwrap()
     })
+}
+
+#[test]
+fn with_an_archive_the_basins_start_from_its_members_whatever_the_threads() {
+    let p = problem_on(
+        "chapter-no-spin.json",
+        r#", "optimizer": {"particles": 10, "max_iterations": 20,
+                           "archive": {"capacity": 8, "separation": 0.3}},
+           "refine": {"evaluations": 200}, "search": {"basins": 3}"#,
+    );
+    let one = global_stage_on(&p, 1);
+    let archive = &one.swarm.archive;
+    assert!(archive.len() >= 3, "{} members", archive.len());
+    assert_eq!(archive[0].position, one.swarm.best_position);
+    // The refinement's starts are the archive's first three (30 % apart, so all distinct
+    // at the basins' 5 %), not the final personal bests.
+    let r = one.refine.clone().expect("refine is on");
+    assert_eq!(r.basins.len(), 3);
+    for (b, m) in r.basins.iter().zip(archive) {
+        assert_eq!(b.cost_before, m.cost);
+        assert_eq!(b.cost_before, p.evaluate(&m.position).pseudo_cost);
+    }
+    let two = global_stage_on(&p, 2);
+    assert_eq!(
+        two.swarm.archive, one.swarm.archive,
+        "same archive on 2 threads"
+    );
+    assert_eq!(two.refined, one.refined, "same refined point on 2 threads");
 }

@@ -580,4 +580,23 @@ mod tests {
         let (lo, hi) = quadratic_below(0.0, 0.0, 1.0);
         assert!(lo > hi);
     }
+
+    #[test]
+    fn the_time_coordinate_counts_for_basins_only_where_the_cost_uses_it() {
+        let time = time_problem("chapter-no-spin.json", "");
+        let n = time.bounds().dim();
+        // The closed-form time: the shape decides t_f.
+        assert_eq!(time.shape_coordinates(), n - 1);
+        // The time-optimal timing of the time cost: t_f is unused.
+        let topp = time_problem("chapter-no-spin.json", r#", "timing": "time-optimal""#);
+        assert_eq!(topp.shape_coordinates(), n - 1);
+        // The searched t_f, and a cost that prices t_f (force over a free time).
+        let searched = time_problem(
+            "chapter-no-spin.json",
+            r#", "search": {"closed_form_time": false}"#,
+        );
+        assert_eq!(searched.shape_coordinates(), n);
+        let force = problem_on("chapter-no-spin.json", r#", "cost": "force""#);
+        assert_eq!(force.shape_coordinates(), n);
+    }
 }

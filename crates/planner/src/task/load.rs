@@ -255,6 +255,19 @@ impl Task {
                 ),
             ));
         }
+        if let Some(a) = self.optimizer.archive
+            && a.capacity > crate::task::MAX_ARCHIVE
+        {
+            return Err(invalid(
+                "optimizer.archive.capacity",
+                format!(
+                    "must be at most {} (only the first search.basins members are refined), \
+                     got {}",
+                    crate::task::MAX_ARCHIVE,
+                    a.capacity
+                ),
+            ));
+        }
         crate::timing::validate(self)?;
         crate::refine::validate(self)?;
         crate::sanity::check(self)?;
