@@ -250,6 +250,10 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     let path = root.join(TASK_DIR).join(format!("{name}.json"));
     let mut task =
         Task::from_file(&path).with_context(|| format!("task file {}", path.display()))?;
+    // The reproduction's numbers were measured before a task could keep the swarm's
+    // archive (`optimizer.archive`, which `force-varied` sets): refine from the final
+    // personal bests, as then.
+    task.optimizer.archive = None;
     // A task may set its own swarm shape at about the same budget (`"optimizer":
     // {"particles": 160, "max_iterations": 87}`): the reproduction still runs the
     // chapter's.
@@ -350,6 +354,19 @@ mod tests {
         assert_eq!(t.resolution.refine_subdivision, 1);
         let time = load(&root, "time", false, None).unwrap();
         assert!(!time.task().search.closed_form_time);
+        // A task that keeps the swarm's archive gets the chapter's swarm without it.
+        let shipped = Task::from_file(root.join(TASK_DIR).join("force-varied.json")).unwrap();
+        assert!(
+            shipped.optimizer.archive.is_some(),
+            "the shipped task sets it"
+        );
+        let varied = load(&root, "force-varied", false, None).unwrap();
+        let o = &varied.task().optimizer;
+        assert_eq!(o.archive, None);
+        assert_eq!(
+            (o.particles, o.max_iterations),
+            (CHAPTER_PARTICLES, CHAPTER_ITERATIONS)
+        );
         match &t.refine {
             planner::RefineSpec::On(r) => {
                 assert_eq!(r.evaluations, REPRODUCTION_REFINE_EVALUATIONS);
