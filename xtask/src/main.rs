@@ -9,6 +9,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod between;
 mod figures;
 mod json;
 mod pso_compare;
@@ -59,6 +60,23 @@ enum Task {
         /// Output SVG.
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
+    },
+    /// Evaluate the pseudo-cost and the node violations along the straight segment in
+    /// decision space between two plans of one task (`stewart plan` output directories):
+    /// is there a barrier between two optima?
+    Between {
+        /// The task file both plans were made for.
+        #[arg(long, value_name = "FILE")]
+        task: PathBuf,
+        /// The first plan's directory (`alpha = 0`).
+        #[arg(long, value_name = "DIR")]
+        a: PathBuf,
+        /// The second plan's directory (`alpha = 1`).
+        #[arg(long, value_name = "DIR")]
+        b: PathBuf,
+        /// Steps along the segment.
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
     },
     /// Run the PSO comparison example of `stewart-pso` (a child `cargo run --release`).
     PsoCompare {
@@ -117,6 +135,9 @@ fn main() -> ExitCode {
     let result = match cli.task {
         Task::Signs { check } => signs::run(check),
         Task::PsoCompare { quick } => pso_compare::run(quick),
+        Task::Between { task, a, b, steps } => {
+            between::run(&task, &a, &b, steps).map(|()| ExitCode::SUCCESS)
+        }
         Task::Quality {
             tasks,
             seeds,

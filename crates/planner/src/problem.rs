@@ -326,17 +326,17 @@ impl Problem {
     }
 
     /// How many leading decision coordinates decide a decision's cost: all of them, but
-    /// for the `t_f` coordinate (the last) when the travel time follows from the path's
-    /// shape, under [`Problem::time_from_shape`] or the time cost with the time-optimal
-    /// timing. Two decisions that differ in the others only are one basin
-    /// (`basins.rs`).
+    /// for the `t_f` coordinate (the last, present with a free time) when the travel
+    /// time follows from the path's shape, under [`Problem::time_from_shape`] or the time
+    /// cost with the time-optimal timing. Two decisions that differ in the others only
+    /// are one basin (`basins.rs`).
     pub fn shape_coordinates(&self) -> usize {
         let time_optimal_time = matches!(self.task.cost, CostSpec::Time)
             && matches!(self.task.timing, crate::TimingSpec::TimeOptimal(_));
         if self.time_from_shape() || time_optimal_time {
             self.free_len
         } else {
-            self.free_len + 1
+            self.bounds.dim()
         }
     }
 

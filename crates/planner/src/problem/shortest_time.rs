@@ -598,5 +598,13 @@ mod tests {
         assert_eq!(searched.shape_coordinates(), n);
         let force = problem_on("chapter-no-spin.json", r#", "cost": "force""#);
         assert_eq!(force.shape_coordinates(), n);
+        // A fixed time has no t_f coordinate: every coordinate counts.
+        let fixed = crate::load(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../data/tasks/force-constant.json"),
+        )
+        .unwrap();
+        assert_eq!(fixed.shape_coordinates(), fixed.bounds().dim());
+        assert!(matches!(fixed.task().time, TimeSpec::Fixed(_)));
     }
 }
