@@ -2,7 +2,9 @@
 //! different local optima (on the varied-orientation tasks the legs pass on different
 //! sides of each other), and the best one at the end of the swarm is not always the one
 //! that refines best. So the global stage refines the swarm's best and the next-best
-//! *distinct* personal bests, and keeps the best refined point (refine.rs).
+//! *distinct* personal bests (or, when the task keeps the swarm's archive,
+//! `optimizer.archive`, its members: the best distinct points of the whole run), and
+//! keeps the best refined point (refine.rs).
 
 /// Two personal bests are distinct when some decision coordinate differs by at least this
 /// fraction of its box width (the largest box-normalised coordinate difference). The
