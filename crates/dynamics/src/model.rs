@@ -97,6 +97,19 @@ fn solve_forces(
     w: &Vector6<f64>,
     x: &Vector6<f64>,
 ) -> Result<(Vector6<f64>, f64, f64), DynamicsError> {
+    let ([f], det, rcond) = solve_forces_for(jacobian, [w], x)?;
+    Ok((f, det, rcond))
+}
+
+/// [`solve_forces`] for `N` right-hand sides from one factorisation; each solution is
+/// bit for bit what [`solve_forces`] gives for its right-hand side alone (the same
+/// operations in the same order, per column).
+#[inline(always)]
+fn solve_forces_for<const N: usize>(
+    jacobian: &Matrix6<f64>,
+    ws: [&Vector6<f64>; N],
+    x: &Vector6<f64>,
+) -> Result<([Vector6<f64>; N], f64, f64), DynamicsError> {
     // a = Jacobᵀ, row-major: a[r][c] = Jacob[(c, r)].
     let mut a = [[0.0f64; 6]; 6];
     for (r, row) in a.iter_mut().enumerate() {
@@ -104,7 +117,13 @@ fn solve_forces(
             *v = jacobian[(c, r)];
         }
     }
-    let mut b = [w[0], w[1], w[2], w[3], w[4], w[5]];
+    // Row r of the right-hand sides: bs[r][j] is column j's entry.
+    let mut bs = [[0.0f64; N]; 6];
+    for (r, row) in bs.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = ws[j][r];
+        }
+    }
     let mut det = 1.0;
     for k in 0..6 {
         let mut p = k;
@@ -118,7 +137,7 @@ fn solve_forces(
         }
         if p != k {
             a.swap(p, k);
-            b.swap(p, k);
+            bs.swap(p, k);
             det = -det;
         }
         let pivot = a[k][k];
@@ -130,7 +149,9 @@ fn solve_forces(
                     for c in k + 1..6 {
                         a[r][c] -= m * a[k][c];
                     }
-                    b[r] -= m * b[k];
+                    for j in 0..N {
+                        bs[r][j] -= m * bs[k][j];
+                    }
                 }
             }
         }
@@ -151,16 +172,18 @@ fn solve_forces(
     if !(rcond >= DEFAULT_SINGULARITY_RCOND) {
         return Err(singular());
     }
-    let mut f = Vector6::zeros();
-    for k in (0..6).rev() {
-        let mut acc = b[k];
-        for c in k + 1..6 {
-            acc -= a[k][c] * f[c];
+    let mut fs = [Vector6::zeros(); N];
+    for (j, f) in fs.iter_mut().enumerate() {
+        for k in (0..6).rev() {
+            let mut acc = bs[k][j];
+            for c in k + 1..6 {
+                acc -= a[k][c] * f[c];
+            }
+            f[k] = acc / a[k][k];
         }
-        f[k] = acc / a[k][k];
     }
-    if f.iter().all(|v| v.is_finite()) {
-        Ok((f, det, rcond))
+    if fs.iter().all(|f| f.iter().all(|v| v.is_finite())) {
+        Ok((fs, det, rcond))
     } else {
         // The pivots passed: the right-hand side (masses × accelerations) overflowed.
         Err(DynamicsError::OutOfRange {
@@ -233,6 +256,29 @@ impl Robot {
         self.dynamics_from_kinematics(x, xd, xdd, kin)
     }
 
+    /// [`Robot::inverse_dynamics_with_kinematics`] and, from the same kinematics and the
+    /// same factorisation of `Jacob`, the static forces at `x` (the forces at rest there,
+    /// `ẋ = ẍ = 0`). Both equal bit for bit what [`Robot::inverse_dynamics`] gives for the
+    /// motion and at rest, but the pose's legs are not walked twice and `Jacob` is
+    /// factorised once. For the planner's closed-form travel time, which needs both at
+    /// every node.
+    ///
+    /// # Errors
+    /// As [`Robot::inverse_dynamics`].
+    pub fn inverse_dynamics_and_static_with_kinematics(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        kin: &mut Kinematics,
+    ) -> Result<(InverseDynamics, Vector6<f64>), DynamicsError> {
+        check_finite(xd, "velocity")?;
+        check_finite(xdd, "acceleration")?;
+        self.kinematics_into(x, kin)?;
+        let (id, stat) = self.dynamics_and_static(x, xd, xdd, kin)?;
+        Ok((id, stat))
+    }
+
     /// The body of both public inverse dynamics (one copy of the hot path, inlined into
     /// each).
     #[inline(always)]
@@ -258,6 +304,35 @@ impl Robot {
         xdd: &Vector6<f64>,
         kin: &Kinematics,
     ) -> Result<InverseDynamics, DynamicsError> {
+        let (id, _) = self.wrenches_from_kinematics::<false>(x, xd, xdd, kin)?;
+        Ok(id)
+    }
+
+    /// [`Robot::dynamics_from_kinematics`] and the static forces at `x`.
+    #[inline(always)]
+    fn dynamics_and_static(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        kin: &Kinematics,
+    ) -> Result<(InverseDynamics, Vector6<f64>), DynamicsError> {
+        let (id, stat) = self.wrenches_from_kinematics::<true>(x, xd, xdd, kin)?;
+        Ok((id, stat.expect("asked for")))
+    }
+
+    /// The leg walk of the inverse dynamics; with `STATIC` also the wrench at rest,
+    /// formed from the terms that remain at `ẋ = ẍ = 0` in the same expressions (every
+    /// dropped term is an exact zero there, so the sums are the same bits), and both
+    /// wrenches solved with one factorisation.
+    #[inline(always)]
+    fn wrenches_from_kinematics<const STATIC: bool>(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        kin: &Kinematics,
+    ) -> Result<(InverseDynamics, Option<Vector6<f64>>), DynamicsError> {
         let pm = PlatformMotion::new(x, xd);
         let gdd = Vector3::new(xdd[3], xdd[4], xdd[5]);
         let gd = Vector3::new(xd[3], xd[4], xd[5]);
@@ -269,6 +344,8 @@ impl Robot {
         // Platform: M_1 v̇_1 + D_1 v_1 + G_1.
         let mut force = self.platform_mass * (pdd - g);
         let mut torque = ib * wd + w.cross(&(ib * w));
+        let mut force_at_rest = self.platform_mass * (Vector3::zeros() - g);
+        let mut torque_at_rest = Vector3::zeros();
         let mut rates = Vector6::zeros();
         let mut accels = Vector6::zeros();
         for i in 0..6 {
@@ -303,20 +380,41 @@ impl Robot {
                 u * q_l + geo.frame * Vector3::new(0.0, q_w.z, -q_w.y) / l + q_w.x * mo.spin_map;
             force += f_b;
             torque += b.cross(&(kin.rotation.transpose() * f_b));
+            if STATIC {
+                // q_l and q_w with lddot, omd, om and ldot zero.
+                let q_l = 0.0 - li.m2 * g.dot(&u);
+                let q_w = ri_g.cross(&li.c);
+                let f_b = u * q_l
+                    + geo.frame * Vector3::new(0.0, q_w.z, -q_w.y) / l
+                    + q_w.x * mo.spin_map;
+                force_at_rest += f_b;
+                torque_at_rest += b.cross(&(kin.rotation.transpose() * f_b));
+            }
             rates[i] = ldot;
             accels[i] = lddot;
         }
         crate::validate::finite_result(&rates, "leg rates")?;
         crate::validate::finite_result(&accels, "leg accelerations")?;
-        let (forces, det, rcond) = solve_forces(&kin.jacobian, &stack(&force, &torque), x)?;
-        Ok(InverseDynamics {
-            forces,
-            lengths: kin.lengths(),
-            rates,
-            accelerations: accels,
-            det_jacobian: det,
-            pivot_ratio: rcond,
-        })
+        let wrench = stack(&force, &torque);
+        let (forces, at_rest, det, rcond) = if STATIC {
+            let rest = stack(&force_at_rest, &torque_at_rest);
+            let ([f, r], det, rcond) = solve_forces_for(&kin.jacobian, [&wrench, &rest], x)?;
+            (f, Some(r), det, rcond)
+        } else {
+            let (f, det, rcond) = solve_forces(&kin.jacobian, &wrench, x)?;
+            (f, None, det, rcond)
+        };
+        Ok((
+            InverseDynamics {
+                forces,
+                lengths: kin.lengths(),
+                rates,
+                accelerations: accels,
+                det_jacobian: det,
+                pivot_ratio: rcond,
+            },
+            at_rest,
+        ))
     }
 
     /// The matrices `M_p`, `D_p`, `G_p` of Eq. 12 (Appendix, Eq. A1) at `(x, ẋ)`.

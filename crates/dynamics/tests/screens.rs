@@ -87,6 +87,33 @@ proptest! {
         }
     }
 
+    /// The inverse dynamics with the static forces from one leg walk and one
+    /// factorisation is `inverse_dynamics` for the motion and at rest, bit for bit, and
+    /// it leaves the pose's kinematics behind.
+    #[test]
+    fn inverse_dynamics_and_static_is_bit_identical(
+        d in prop::array::uniform6(-0.3..0.3f64),
+        v in prop::array::uniform6(-0.5..0.5f64),
+        a in prop::array::uniform6(-1.0..1.0f64),
+    ) {
+        let x = x0() + Vector6::from(d);
+        let (xd, xdd, zero) = (Vector6::from(v), Vector6::from(a), Vector6::zeros());
+        for robot in [shipped("chapter.json"), shipped("hexapod.json"), mixed_capsules()] {
+            let mut kin = Kinematics::default();
+            match robot.inverse_dynamics_and_static_with_kinematics(&x, &xd, &xdd, &mut kin) {
+                Ok((moving, resting)) => {
+                    prop_assert_eq!(Ok(moving), robot.inverse_dynamics(&x, &xd, &xdd));
+                    let want = robot.inverse_dynamics(&x, &zero, &zero).unwrap().forces;
+                    // Bit for bit, signed zeros aside (an exact 0 force at rest is not
+                    // drawn here): compare the bits.
+                    prop_assert_eq!(resting.map(f64::to_bits), want.map(f64::to_bits));
+                    prop_assert_eq!(&kin, &robot.kinematics(&x).unwrap());
+                }
+                Err(_) => prop_assert!(robot.inverse_dynamics(&x, &xd, &xdd).is_err()),
+            }
+        }
+    }
+
     /// Below the bound the thresholded clearances are the exact ones, bit for bit; at or
     /// above it they are at least the bound. Bounds are drawn around the exact values
     /// (equal, one ulp either side, a nanometre either side, far) so every decision near

@@ -180,21 +180,18 @@ impl Problem {
     fn unit_node(&self, p: &[f64], v: &[f64], a: &[f64], margin: f64) -> Option<UnitNode> {
         let (x, xd, xdd) = self.task_state(p, v, a);
         let mut kin = Kinematics::default();
-        let moving = self
+        // The forces at speed and at rest from one leg walk and one factorisation (bit for
+        // bit two inverse dynamics).
+        let (moving, resting) = self
             .robot
-            .inverse_dynamics_with_kinematics(&x, &xd, &xdd, &mut kin)
-            .ok()?;
-        let zero = Vector6::zeros();
-        let resting = self
-            .robot
-            .inverse_dynamics_at_kinematics(&x, &zero, &zero, &kin)
+            .inverse_dynamics_and_static_with_kinematics(&x, &xd, &xdd, &mut kin)
             .ok()?;
         let [_, _, ldot_max, lddot_max, f_max] = self.tightened_limits(margin);
         let sample = UnitSample {
             rate: moving.rates.into(),
             acc: moving.accelerations.into(),
-            slope: (moving.forces - resting.forces).into(),
-            stat: resting.forces.into(),
+            slope: (moving.forces - resting).into(),
+            stat: resting.into(),
             limits: [ldot_max, lddot_max, f_max],
             margin,
         };
