@@ -236,8 +236,8 @@ impl Robot {
     /// [`Robot::inverse_dynamics`] at the pose whose kinematics `kin` already holds (from
     /// [`Robot::inverse_dynamics_with_kinematics`] or [`Robot::kinematics`] at the same
     /// `x`): the same bits, without computing the kinematics again. For callers that need
-    /// several motions through one pose (the planner's closed-form travel time takes the
-    /// forces at speed and at rest).
+    /// several motions through one pose (for the forces at speed and at rest together,
+    /// [`Robot::inverse_dynamics_and_static_with_kinematics`] is cheaper).
     ///
     /// `kin.x` must equal `x` (checked in debug builds).
     ///
