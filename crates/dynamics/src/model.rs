@@ -211,7 +211,7 @@ impl Robot {
         xdd: &Vector6<f64>,
     ) -> Result<InverseDynamics, DynamicsError> {
         let mut kin = Kinematics::EMPTY;
-        self.inverse_dynamics_into(x, xd, xdd, &mut kin)
+        Ok(self.inverse_dynamics_into::<false>(x, xd, xdd, &mut kin)?.0)
     }
 
     /// [`Robot::inverse_dynamics`] that also hands back the kinematics it computed at `x`
@@ -230,30 +230,7 @@ impl Robot {
         xdd: &Vector6<f64>,
         kin: &mut Kinematics,
     ) -> Result<InverseDynamics, DynamicsError> {
-        self.inverse_dynamics_into(x, xd, xdd, kin)
-    }
-
-    /// [`Robot::inverse_dynamics`] at the pose whose kinematics `kin` already holds (from
-    /// [`Robot::inverse_dynamics_with_kinematics`] or [`Robot::kinematics`] at the same
-    /// `x`): the same bits, without computing the kinematics again. For callers that need
-    /// several motions through one pose (for the forces at speed and at rest together,
-    /// [`Robot::inverse_dynamics_and_static_with_kinematics`] is cheaper).
-    ///
-    /// `kin.x` must equal `x` (checked in debug builds).
-    ///
-    /// # Errors
-    /// As [`Robot::inverse_dynamics`], except the kinematics' own errors.
-    pub fn inverse_dynamics_at_kinematics(
-        &self,
-        x: &Vector6<f64>,
-        xd: &Vector6<f64>,
-        xdd: &Vector6<f64>,
-        kin: &Kinematics,
-    ) -> Result<InverseDynamics, DynamicsError> {
-        debug_assert_eq!(kin.x, *x, "kinematics of another pose");
-        check_finite(xd, "velocity")?;
-        check_finite(xdd, "acceleration")?;
-        self.dynamics_from_kinematics(x, xd, xdd, kin)
+        Ok(self.inverse_dynamics_into::<false>(x, xd, xdd, kin)?.0)
     }
 
     /// [`Robot::inverse_dynamics_with_kinematics`] and, from the same kinematics and the
@@ -272,53 +249,25 @@ impl Robot {
         xdd: &Vector6<f64>,
         kin: &mut Kinematics,
     ) -> Result<(InverseDynamics, Vector6<f64>), DynamicsError> {
-        check_finite(xd, "velocity")?;
-        check_finite(xdd, "acceleration")?;
-        self.kinematics_into(x, kin)?;
-        let (id, stat) = self.dynamics_and_static(x, xd, xdd, kin)?;
-        Ok((id, stat))
+        let (id, stat) = self.inverse_dynamics_into::<true>(x, xd, xdd, kin)?;
+        Ok((id, stat.expect("the static forces are formed under STATIC")))
     }
 
-    /// The body of both public inverse dynamics (one copy of the hot path, inlined into
-    /// each).
+    /// The body of the public inverse dynamics (one copy of the hot path, inlined into
+    /// each): the kinematics into `kin`, then the leg walk; with `STATIC` also the
+    /// static forces.
     #[inline(always)]
-    fn inverse_dynamics_into(
+    fn inverse_dynamics_into<const STATIC: bool>(
         &self,
         x: &Vector6<f64>,
         xd: &Vector6<f64>,
         xdd: &Vector6<f64>,
         kin: &mut Kinematics,
-    ) -> Result<InverseDynamics, DynamicsError> {
+    ) -> Result<(InverseDynamics, Option<Vector6<f64>>), DynamicsError> {
         check_finite(xd, "velocity")?;
         check_finite(xdd, "acceleration")?;
         self.kinematics_into(x, kin)?;
-        self.dynamics_from_kinematics(x, xd, xdd, kin)
-    }
-
-    /// The inverse dynamics past the kinematics (inlined into each caller).
-    #[inline(always)]
-    fn dynamics_from_kinematics(
-        &self,
-        x: &Vector6<f64>,
-        xd: &Vector6<f64>,
-        xdd: &Vector6<f64>,
-        kin: &Kinematics,
-    ) -> Result<InverseDynamics, DynamicsError> {
-        let (id, _) = self.wrenches_from_kinematics::<false>(x, xd, xdd, kin)?;
-        Ok(id)
-    }
-
-    /// [`Robot::dynamics_from_kinematics`] and the static forces at `x`.
-    #[inline(always)]
-    fn dynamics_and_static(
-        &self,
-        x: &Vector6<f64>,
-        xd: &Vector6<f64>,
-        xdd: &Vector6<f64>,
-        kin: &Kinematics,
-    ) -> Result<(InverseDynamics, Vector6<f64>), DynamicsError> {
-        let (id, stat) = self.wrenches_from_kinematics::<true>(x, xd, xdd, kin)?;
-        Ok((id, stat.expect("asked for")))
+        self.wrenches_from_kinematics::<STATIC>(x, xd, xdd, kin)
     }
 
     /// The leg walk of the inverse dynamics; with `STATIC` also the wrench at rest,

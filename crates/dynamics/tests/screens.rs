@@ -62,31 +62,6 @@ proptest! {
         }
     }
 
-    /// The inverse dynamics at given kinematics is `inverse_dynamics`, bit for bit, for
-    /// the motion the kinematics came with and for another through the same pose (at
-    /// rest, as the planner's closed-form travel time uses it).
-    #[test]
-    fn inverse_dynamics_at_kinematics_is_bit_identical(
-        d in prop::array::uniform6(-0.3..0.3f64),
-        v in prop::array::uniform6(-0.5..0.5f64),
-        a in prop::array::uniform6(-1.0..1.0f64),
-    ) {
-        let x = x0() + Vector6::from(d);
-        let (xd, xdd, zero) = (Vector6::from(v), Vector6::from(a), Vector6::zeros());
-        for robot in [shipped("chapter.json"), shipped("hexapod.json"), mixed_capsules()] {
-            let mut kin = Kinematics::default();
-            if robot.inverse_dynamics_with_kinematics(&x, &xd, &xdd, &mut kin).is_err() {
-                continue;
-            }
-            for (xd, xdd) in [(xd, xdd), (zero, zero)] {
-                prop_assert_eq!(
-                    robot.inverse_dynamics_at_kinematics(&x, &xd, &xdd, &kin),
-                    robot.inverse_dynamics(&x, &xd, &xdd)
-                );
-            }
-        }
-    }
-
     /// The inverse dynamics with the static forces from one leg walk and one
     /// factorisation is `inverse_dynamics` for the motion and at rest, bit for bit, and
     /// it leaves the pose's kinematics behind.

@@ -155,14 +155,16 @@ mod tests {
     fn option_is_validated_naming_the_field() {
         let robot = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../data/robots/chapter-no-spin.json");
-        let task = |basins: &str| {
+        // A task with `extra` (a key and its value) added.
+        let with = |extra: String| {
             let text = format!(
                 r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0],
-                    "goal": [0.8, 0.1, 0.4, 0, 0, 0], "search": {{"basins": {basins}}}}}"#,
+                    "goal": [0.8, 0.1, 0.4, 0, 0, 0], {extra}}}"#,
                 robot.display()
             );
             crate::sanity::parse(&text).and_then(|t| t.validate().map(|()| t))
         };
+        let task = |basins: &str| with(format!(r#""search": {{"basins": {basins}}}"#));
         assert_eq!(task("4").unwrap().search.basins, 4);
         for bad in ["0", "65"] {
             match task(bad) {
@@ -172,14 +174,7 @@ mod tests {
         }
         assert!(task("-1").unwrap_err().to_string().contains("basins"));
         // The swarm's archive: the planner's cap, and pso's own checks, name the field.
-        let archive = |a: &str| {
-            let text = format!(
-                r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0],
-                    "goal": [0.8, 0.1, 0.4, 0, 0, 0], "optimizer": {{"archive": {a}}}}}"#,
-                robot.display()
-            );
-            crate::sanity::parse(&text).and_then(|t| t.validate().map(|()| t))
-        };
+        let archive = |a: &str| with(format!(r#""optimizer": {{"archive": {a}}}"#));
         let kept = archive(r#"{"capacity": 16, "separation": 0.3}"#).unwrap();
         assert_eq!(kept.optimizer.archive.map(|a| a.capacity), Some(16));
         match archive(r#"{"capacity": 1025, "separation": 0.3}"#) {
