@@ -7,49 +7,18 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
-/// The decision of a plan directory's `summary.json`: the free control points' first
-/// `dim` coordinates (the first and last three points are the rest-to-rest ends), then
-/// its travel time when the task's is free.
+/// The decision of a plan directory's `summary.json`, read as `stewart retime` reads it
+/// ([`planner::retime::PlanSummary`]: the task's control-point count, its fixed ends,
+/// then the free points in the task's dimension and a free `t_f`).
 fn decision(plan: &Path, problem: &planner::Problem) -> Result<Vec<f64>> {
     let path = plan.join("summary.json");
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let v: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
-    let points = v["control_points"]
-        .as_array()
-        .with_context(|| format!("{}: no control_points", path.display()))?;
-    let want = problem.task().control_points;
-    if points.len() != want {
-        bail!(
-            "{}: {} control points, the task has {want}",
-            path.display(),
-            points.len()
-        );
-    }
-    let mut x = Vec::new();
-    for (k, p) in points[3..want - 3].iter().enumerate() {
-        let p = p
-            .as_array()
-            .with_context(|| format!("{}: control_points[{}]", path.display(), k + 3))?;
-        for c in p.iter().take(problem.dim()) {
-            x.push(c.as_f64().with_context(|| {
-                format!("{}: control_points[{}] not numbers", path.display(), k + 3)
-            })?);
-        }
-    }
-    // A free time is the decision's last coordinate; a fixed one is none.
-    if x.len() + 1 == problem.bounds().dim() {
-        x.push(
-            v["t_f"]
-                .as_f64()
-                .with_context(|| format!("{}: no t_f", path.display()))?,
-        );
-    }
-    if x.len() != problem.bounds().dim() {
-        bail!("{}: not a plan of this task's shape", path.display());
-    }
-    Ok(x)
+    let summary = planner::retime::PlanSummary::from_json(problem, &v)
+        .with_context(|| format!("{}", path.display()))?;
+    Ok(summary.decision)
 }
 
 /// Prints `steps + 1` rows `alpha, pseudo_cost, violations by kind` from plan `a`
@@ -117,9 +86,9 @@ mod tests {
         assert!(run(&task, dir.path(), dir.path(), 0).is_err());
         // A plan of another shape is refused, naming the file.
         write_plan(dir.path(), &[s, s, s, p3, g, g, g], 20.0);
-        let e = decision(dir.path(), &problem).unwrap_err().to_string();
+        let e = format!("{:#}", decision(dir.path(), &problem).unwrap_err());
         assert!(
-            e.contains("summary.json") && e.contains("7 control points"),
+            e.contains("summary.json") && e.contains("has 7 points"),
             "{e}"
         );
     }
