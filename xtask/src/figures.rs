@@ -254,6 +254,9 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     // archive (`optimizer.archive`, which `force-varied` sets): refine from the final
     // personal bests, as then.
     task.optimizer.archive = None;
+    // ... and without the polish after the constraint-point rounds (`search.polish`,
+    // which `force-varied` sets too).
+    task.search.polish = 0;
     // A task may set its own swarm shape at about the same budget (`"optimizer":
     // {"particles": 160, "max_iterations": 87}`): the reproduction still runs the
     // chapter's.
@@ -363,6 +366,8 @@ mod tests {
         let varied = load(&root, "force-varied", false, None).unwrap();
         let o = &varied.task().optimizer;
         assert_eq!(o.archive, None);
+        assert_ne!(shipped.search.polish, 0, "the shipped task polishes");
+        assert_eq!(varied.task().search.polish, 0);
         assert_eq!(
             (o.particles, o.max_iterations),
             (CHAPTER_PARTICLES, CHAPTER_ITERATIONS)
