@@ -13,19 +13,6 @@
 /// optimum and spend a refinement twice on one basin.
 pub(crate) const BASIN_SEPARATION: f64 = 0.05;
 
-/// Largest box-normalised coordinate difference of `a` and `b` over the coordinates the
-/// slices cover (0 for a zero-width coordinate).
-fn normalised_distance(a: &[f64], b: &[f64], lower: &[f64], upper: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .zip(lower.iter().zip(upper))
-        .map(|((x, y), (lo, hi))| {
-            let w = hi - lo;
-            if w > 0.0 { (x - y).abs() / w } else { 0.0 }
-        })
-        .fold(0.0, f64::max)
-}
-
 /// The start points of the refinements: the swarm's best first, then the personal bests
 /// in the order of their costs (ties by particle index; infinite costs left out), each
 /// taken when it lies at least [`BASIN_SEPARATION`] from every point taken before, until
@@ -55,14 +42,14 @@ pub(crate) fn distinct_starts(
     // A stable sort keeps particle order among equal costs.
     order.sort_by(|a, b| a.cost.total_cmp(&b.cost));
     let n = coordinates.min(bounds.dim());
-    let (lower, upper) = (&bounds.lower()[..n], &bounds.upper()[..n]);
     for p in order {
         if starts.len() >= k {
             break;
         }
-        if starts.iter().all(|s| {
-            normalised_distance(&s[..n], &p.position[..n], lower, upper) >= BASIN_SEPARATION
-        }) {
+        if starts
+            .iter()
+            .all(|s| bounds.normalised_distance(&s[..n], &p.position[..n]) >= BASIN_SEPARATION)
+        {
             starts.push(p.position.clone());
         }
     }
@@ -190,17 +177,5 @@ mod tests {
             let e = archive(bad).unwrap_err().to_string();
             assert!(e.contains("archive."), "{bad}: {e}");
         }
-    }
-
-    #[test]
-    fn distance_is_the_largest_normalised_difference() {
-        let d = normalised_distance(
-            &[1.0, 0.5, 3.0],
-            &[2.0, 0.7, 3.0],
-            &[0.0, 0.0, 3.0],
-            &[10.0, 1.0, 3.0],
-        );
-        // 0.1 in x, 0.2 in y, a zero-width third coordinate counts 0.
-        assert!((d - 0.2).abs() < 1e-15);
     }
 }

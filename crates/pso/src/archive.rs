@@ -55,14 +55,7 @@ impl<'a> Kept<'a> {
     }
 
     fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
-        a.iter()
-            .zip(b)
-            .zip(self.lower.iter().zip(self.upper))
-            .map(|((x, y), (lo, hi))| {
-                let w = hi - lo;
-                if w > 0.0 { (x - y).abs() / w } else { 0.0 }
-            })
-            .fold(0.0, f64::max)
+        crate::bounds::normalised_distance(a, b, self.lower, self.upper)
     }
 
     /// Offers one evaluated point (a non-finite cost is never kept).

@@ -110,6 +110,22 @@ impl Bounds {
                 .zip(self.lower.iter().zip(&self.upper))
                 .all(|(&v, (&l, &u))| l <= v && v <= u)
     }
+
+    /// The largest difference of `a` and `b` in one coordinate, as a fraction of that
+    /// coordinate's width, over the leading coordinates the shorter slice covers (so a
+    /// caller can measure a prefix of the coordinates).
+    pub fn normalised_distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        normalised_distance(a, b, &self.lower, &self.upper)
+    }
+}
+
+/// [`Bounds::normalised_distance`] over raw limit slices.
+pub(crate) fn normalised_distance(a: &[f64], b: &[f64], lower: &[f64], upper: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(lower.iter().zip(upper))
+        .map(|((x, y), (lo, hi))| (x - y).abs() / (hi - lo))
+        .fold(0.0, f64::max)
 }
 
 /// What happens to a particle whose position update leaves the box.
@@ -170,6 +186,17 @@ impl BoundHandling {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn distance_is_the_largest_normalised_difference_over_the_given_coordinates() {
+        let b = Bounds::new(vec![0.0, 0.0, 0.0], vec![10.0, 1.0, 4.0]).unwrap();
+        let (x, y) = ([1.0, 0.5, 3.0], [2.0, 0.7, 1.0]);
+        // 0.1 in the first coordinate, 0.2 in the second, 0.5 in the third.
+        assert!((b.normalised_distance(&x, &y) - 0.5).abs() < 1e-15);
+        // A prefix leaves the third out.
+        assert!((b.normalised_distance(&x[..2], &y[..2]) - 0.2).abs() < 1e-15);
+        assert_eq!(b.normalised_distance(&x, &x), 0.0);
+    }
 
     #[test]
     fn reflect_folds_long_steps() {
