@@ -360,7 +360,7 @@ pub struct SearchSpec {
     /// Evaluations of a CMA-ES polish after constraint-point rounds that moved the point
     /// and ended feasible (on the problem with the points priced, the refinement's
     /// settings otherwise; kept only if it still passes the dense check). 0 (default) =
-    /// off. See docs/planner.md, "Where the gap came from".
+    /// off; `force-varied` sets 3000. See docs/planner.md, "Polish after the rounds".
     #[serde(skip_serializing_if = "is_zero")]
     pub polish: u64,
     /// Extra swarms of the global stage, run only on evaluations the swarm saved by
