@@ -96,6 +96,13 @@ impl<'a> Kept<'a> {
         }
     }
 
+    /// Offers the points of `x` (one row of the box's dimension per cost), in order.
+    pub(crate) fn offer_rows(&mut self, x: &[f64], cost: &[f64]) {
+        for (xi, &c) in x.chunks_exact(self.lower.len()).zip(cost) {
+            self.offer(xi, c);
+        }
+    }
+
     /// The members, cheapest first (ties in the order they were kept).
     pub(crate) fn into_sorted(mut self) -> Vec<PersonalBest> {
         self.members.sort_by(|a, b| a.cost.total_cmp(&b.cost));

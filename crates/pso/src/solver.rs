@@ -225,9 +225,7 @@ impl<'a, B: Observer> Solver<'a, B> {
         }
         let mut archive = s.archive.map(|a| Kept::new(a, lo, hi));
         if let Some(a) = archive.as_mut() {
-            for (xi, &c) in x.chunks_exact(d).zip(&cost) {
-                a.offer(xi, c);
-            }
+            a.offer_rows(&x, &cost);
         }
         let mut pbest = x.clone();
         let mut pcost = cost.clone();
@@ -364,9 +362,7 @@ impl<'a, B: Observer> Solver<'a, B> {
             eval(&x[..active * d], &mut cost[..active]).map_err(PsoError::Objective)?;
 
             if let Some(a) = archive.as_mut() {
-                for (xi, &c) in x[..active * d].chunks_exact(d).zip(&cost[..active]) {
-                    a.offer(xi, c);
-                }
+                a.offer_rows(&x[..active * d], &cost[..active]);
             }
             let previous = pcost[best];
             for i in 0..active {
