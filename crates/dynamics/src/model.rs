@@ -297,6 +297,7 @@ impl Robot {
         let mut torque_at_rest = Vector3::zeros();
         let mut rates = Vector6::zeros();
         let mut accels = Vector6::zeros();
+        let rotation_t = kin.rotation.transpose();
         for i in 0..6 {
             let geo = &kin.legs[i];
             let mo = kin.leg_motion(self, i, &pm)?;
@@ -324,20 +325,21 @@ impl Robot {
                 + ldot * (li.di * om)
                 + om.cross(&(li.h * ldot + iw))
                 + ri_g.cross(&li.c);
-            // J_1ᵢᵀ q: equivalent force at the platform joint, N frame.
-            let f_b =
-                u * q_l + geo.frame * Vector3::new(0.0, q_w.z, -q_w.y) / l + q_w.x * mo.spin_map;
-            force += f_b;
-            torque += b.cross(&(kin.rotation.transpose() * f_b));
-            if STATIC {
-                // q_l and q_w with lddot, omd, om and ldot zero.
-                let q_l = 0.0 - li.m2 * g.dot(&u);
-                let q_w = ri_g.cross(&li.c);
+            // J_1ᵢᵀ q: equivalent force at the platform joint, N frame, and its moment.
+            let at_joint = |q_l: f64, q_w: Vector3<f64>| {
                 let f_b = u * q_l
                     + geo.frame * Vector3::new(0.0, q_w.z, -q_w.y) / l
                     + q_w.x * mo.spin_map;
+                (f_b, b.cross(&(rotation_t * f_b)))
+            };
+            let (f_b, t_b) = at_joint(q_l, q_w);
+            force += f_b;
+            torque += t_b;
+            if STATIC {
+                // q_l and q_w with lddot, omd, om and ldot zero.
+                let (f_b, t_b) = at_joint(0.0 - li.m2 * g.dot(&u), ri_g.cross(&li.c));
                 force_at_rest += f_b;
-                torque_at_rest += b.cross(&(kin.rotation.transpose() * f_b));
+                torque_at_rest += t_b;
             }
             rates[i] = ldot;
             accels[i] = lddot;
