@@ -257,6 +257,8 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     // ... and without the polish after the constraint-point rounds (`search.polish`,
     // which `force-varied` sets too).
     task.search.polish = 0;
+    // ... and with one swarm (`search.starts`, which `force-varied-step` sets).
+    task.search.starts = 1;
     // A task may set its own swarm shape at about the same budget (`"optimizer":
     // {"particles": 160, "max_iterations": 87}`): the reproduction still runs the
     // chapter's.

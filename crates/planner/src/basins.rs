@@ -160,6 +160,16 @@ mod tests {
             }
         }
         assert!(task("-1").unwrap_err().to_string().contains("basins"));
+        // Independent swarms (`search.starts`): the same range, the field named.
+        let starts = |k: &str| with(format!(r#""search": {{"starts": {k}}}"#));
+        assert_eq!(starts("12").unwrap().search.starts, 12);
+        assert_eq!(with(String::from(r#""seed": 1"#)).unwrap().search.starts, 1);
+        for bad in ["0", "65"] {
+            match starts(bad) {
+                Err(crate::TaskError::Invalid { field, .. }) => assert_eq!(field, "search.starts"),
+                other => panic!("{bad}: {other:?}"),
+            }
+        }
         // The swarm's archive: the planner's cap, and pso's own checks, name the field.
         let archive = |a: &str| with(format!(r#""optimizer": {{"archive": {a}}}"#));
         let kept = archive(r#"{"capacity": 16, "separation": 0.3}"#).unwrap();

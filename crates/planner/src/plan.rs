@@ -78,22 +78,6 @@ pub struct StartReport {
     pub stop_reason: pso::StopReason,
 }
 
-/// The seed of extra swarm `k` (1, 2, …) of a multi-start global stage: the task seed
-/// plus `k` times the 64-bit golden-ratio constant, a stream unrelated to the global
-/// restart's `seed + 1`.
-fn restart_seed(seed: u64, k: u64) -> u64 {
-    seed.wrapping_add(k.wrapping_mul(0x9E37_79B9_7F4A_7C15))
-}
-
-/// The fewest iterations an extra swarm may be given: below twice the stall window the
-/// swarm could barely leave its initial spread before the stall rule may end it, so the
-/// saved evaluations are not worth a start.
-fn min_restart_iterations(settings: &pso::Settings) -> usize {
-    2 * settings
-        .stall
-        .map_or(crate::DEFAULT_STALL.iterations, |s| s.iterations)
-}
-
 /// Progress of a plan, for a progress bar.
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
@@ -186,7 +170,7 @@ pub(crate) fn plan_from(
         refine,
         starts,
         alternatives,
-    } = global_stage(problem, &settings, guess, observer)?;
+    } = global_stage(problem, &settings, guess, observer, stop)?;
     if stopped() {
         return Ok(None);
     }
@@ -277,119 +261,6 @@ pub(crate) fn plan_from(
     }))
 }
 
-/// What [`global_stage`] found.
-struct GlobalOutcome {
-    /// The swarm's run.
-    swarm: pso::PsoResult,
-    /// The refined best point (the swarm's best with `"refine": false`).
-    refined: Vec<f64>,
-    /// The refinement's report (`None` with `"refine": false`).
-    refine: Option<crate::RefineReport>,
-    /// Every swarm run, the first included, under `search.restarts` > 0 (empty
-    /// otherwise).
-    starts: Vec<StartReport>,
-    /// The refinement's candidates not kept, cheapest first (refine.rs,
-    /// `refine_keeping_alternatives`; empty with one basin or `"refine": false`).
-    alternatives: Vec<Vec<f64>>,
-}
-
-/// The global stage, shared by the main run and the global restart: the swarm with
-/// `settings` from `guess` (particle 0); under `search.restarts` > 0, while the last
-/// swarm stopped on the stall rule and left at least [`min_restart_iterations`]
-/// iterations of the budget `particles × (1 + max_iterations)`, another swarm from the
-/// same guess with seed [`restart_seed`] and what is left; then the local refinement
-/// (refine.rs, a small-step CMA-ES) from the best swarm's best, which is never worse
-/// than it, and under `search.basins` > 1 from its other distinct personal bests too
-/// (basins.rs), the best refined point kept.
-fn global_stage<B: pso::Observer>(
-    problem: &Problem,
-    settings: &pso::Settings,
-    guess: Vec<f64>,
-    observer: B,
-) -> Result<GlobalOutcome, pso::PsoError> {
-    let swarm = pso::Solver::new(settings, problem.bounds())
-        .initial_guess(guess.clone())
-        .observer(observer)
-        .run(problem)?;
-    let restarts = problem.task().search.restarts;
-    let report = |seed: u64, r: &pso::PsoResult| StartReport {
-        seed,
-        best: r.best_cost,
-        evaluations: r.evaluations,
-        iterations: r.iterations,
-        stop_reason: r.stop_reason,
-    };
-    let mut starts = Vec::new();
-    let mut best_extra: Option<pso::PsoResult> = None;
-    if restarts > 0 {
-        starts.push(report(settings.seed, &swarm));
-        // Iterations used so far, each swarm's initial evaluation counted as one.
-        let mut used = 1 + swarm.iterations;
-        let mut evaluations = swarm.evaluations;
-        let mut last_stop = swarm.stop_reason;
-        for k in 1..=restarts as u64 {
-            // The new swarm's initial evaluation takes one of the iterations left.
-            let left = (settings.max_iterations + 1).saturating_sub(used + 1);
-            let evals_left = settings
-                .max_evaluations
-                .map(|m| m.saturating_sub(evaluations));
-            if last_stop != pso::StopReason::Stall
-                || left < min_restart_iterations(settings)
-                || evals_left.is_some_and(|e| e < settings.particles as u64)
-            {
-                break;
-            }
-            let mut again = settings.clone();
-            again.seed = restart_seed(settings.seed, k);
-            again.max_iterations = left;
-            again.max_evaluations = evals_left;
-            again.record_history = false;
-            let extra = pso::Solver::new(&again, problem.bounds())
-                .initial_guess(guess.clone())
-                .run(problem)?;
-            starts.push(report(again.seed, &extra));
-            used += 1 + extra.iterations;
-            evaluations += extra.evaluations;
-            last_stop = extra.stop_reason;
-            // Strictly better only: ties keep the earlier swarm.
-            if extra.best_cost < best_extra.as_ref().map_or(swarm.best_cost, |b| b.best_cost) {
-                best_extra = Some(extra);
-            }
-        }
-    }
-    let best = best_extra.as_ref().unwrap_or(&swarm);
-    let basins = crate::basins::distinct_starts(
-        best,
-        problem.bounds(),
-        problem.task().search.basins,
-        problem.shape_coordinates(),
-    );
-    let (mut refined, mut refine, mut alternatives) =
-        match crate::refine::refine_keeping_alternatives(problem, &basins)? {
-            Some((x, report, others)) => (x, Some(report), others),
-            None => (problem.project(&best.best_position), None, Vec::new()),
-        };
-    // A refined point that breaks a limit between the nodes: refine again with the
-    // limits priced between them too (refine/subdivide.rs); its result replaces the
-    // refined point and its candidates the alternatives.
-    if let Some(((x, _, others), sub)) =
-        crate::refine::refine_subdivided(problem, &basins, &refined)?
-    {
-        refined = x;
-        alternatives = others;
-        if let Some(r) = refine.as_mut() {
-            r.subdivision = Some(sub);
-        }
-    }
-    Ok(GlobalOutcome {
-        swarm,
-        refined,
-        refine,
-        starts,
-        alternatives,
-    })
-}
-
 /// Whether the rounds ended infeasible with constraint points in use, the case for
 /// [`global_restart`] (without points the restart would see the same problem).
 fn restart_needed(rounds: &crate::rounds::RoundsOutcome) -> bool {
@@ -415,6 +286,7 @@ fn global_restart(
         &again,
         rounds.decision.clone(),
         pso::NoObserver,
+        &AtomicBool::new(false),
     )?;
     let second = crate::rounds::constraint_rounds(with_points, stage.refined);
     let feasible = second.checked.as_ref().is_some_and(|(_, c)| c.feasible);
@@ -636,6 +508,9 @@ impl Plan {
         }
     }
 }
+
+mod global;
+use global::{GlobalOutcome, global_stage};
 
 #[cfg(test)]
 mod tests;

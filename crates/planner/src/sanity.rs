@@ -154,6 +154,7 @@ impl SizeEstimate {
         if let Some(m) = o.max_evaluations {
             evaluations = evaluations.min(m as f64);
         }
+        evaluations *= t.search.starts as f64;
         let refinements = crate::refine::budget(t) * t.search.basins as f64;
         evaluations += refinements;
         // The subdivided refinement (when it runs) prices every limit at

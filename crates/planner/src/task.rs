@@ -377,6 +377,14 @@ pub struct SearchSpec {
     /// "Multi-basin refinement".
     #[serde(skip_serializing_if = "is_default_basins")]
     pub basins: usize,
+    /// Independent swarms of the global stage, each with the full budget (`particles ×
+    /// (1 + max_iterations)`) from its own seed stream, run one after the other; the
+    /// best swarm's point is refined, and every swarm's best is a candidate start of the
+    /// multi-basin refinement. 1 (default) = one swarm. For tasks whose seeds end in
+    /// different classes of paths whatever the budget (`force-varied-step` sets 20); see
+    /// docs/planner.md, "Independent swarms".
+    #[serde(skip_serializing_if = "is_one_usize")]
+    pub starts: usize,
     /// Under the time cost, the uniform clock and a free time, the travel time of every
     /// candidate path is the shortest its shape allows within the limits that depend on
     /// it (leg rate, acceleration and force, which are intervals of `1/t_f²` in closed
@@ -398,6 +406,8 @@ fn is_true(v: &bool) -> bool {
 pub const DEFAULT_BASINS: usize = 4;
 /// Largest accepted `search.basins` (each is a refinement run of its own).
 pub const MAX_BASINS: usize = 64;
+/// Largest accepted `search.starts` (each is a swarm with the full budget).
+pub const MAX_STARTS: usize = 64;
 /// Largest accepted `optimizer.archive.capacity`: every evaluation is compared with each
 /// member, and the refinement starts from the first [`MAX_BASINS`] at most.
 pub const MAX_ARCHIVE: usize = 1024;
@@ -408,6 +418,10 @@ fn is_zero(v: &u64) -> bool {
 
 fn is_zero_usize(v: &usize) -> bool {
     *v == 0
+}
+
+fn is_one_usize(v: &usize) -> bool {
+    *v == 1
 }
 
 fn is_default_basins(v: &usize) -> bool {
@@ -423,6 +437,7 @@ impl Default for SearchSpec {
             polish: 0,
             restarts: 0,
             basins: DEFAULT_BASINS,
+            starts: 1,
             closed_form_time: true,
         }
     }

@@ -322,6 +322,62 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
     );
 }
 
+#[test]
+fn independent_starts_each_spend_the_full_budget_and_threads_do_not_matter() {
+    // 10 × 8 swarms without a stall rule, so that every swarm runs its full budget; a
+    // 200-evaluation refinement keeps the test fast.
+    let task = |starts: usize| {
+        problem_on(
+            "chapter-no-spin.json",
+            &format!(
+                r#", "optimizer": {{"particles": 10, "max_iterations": 8, "stall": null}},
+                   "refine": {{"evaluations": 200}}, "search": {{"starts": {starts}}}"#
+            ),
+        )
+    };
+    let single = global_stage_on(&task(1), 1);
+    assert!(single.starts.is_empty(), "one start: no per-start report");
+    let on = task(3);
+    let multi = global_stage_on(&on, 1);
+    assert_eq!(multi.starts.len(), 3, "one report per swarm");
+    assert_eq!(
+        multi.starts[0].best, single.swarm.best_cost,
+        "the first swarm is the single swarm"
+    );
+    for s in &multi.starts {
+        assert_eq!(
+            s.evaluations,
+            10 * (1 + 8),
+            "each swarm its full budget: {s:?}"
+        );
+    }
+    let seeds: std::collections::BTreeSet<u64> = multi.starts.iter().map(|s| s.seed).collect();
+    assert_eq!(seeds.len(), 3, "each swarm its own seed");
+    assert!(
+        multi.starts[1..]
+            .iter()
+            .any(|s| s.best != multi.starts[0].best),
+        "the other swarms are not copies of the first"
+    );
+    // The refinement starts from the best swarm and is never worse than it.
+    let best = multi
+        .starts
+        .iter()
+        .map(|s| s.best)
+        .fold(f64::INFINITY, f64::min);
+    assert!(on.evaluate(&multi.refined).pseudo_cost <= best);
+    let two = global_stage_on(&on, 2);
+    assert_eq!(two.starts, multi.starts, "same swarms on 2 threads");
+    assert_eq!(
+        two.refined, multi.refined,
+        "same refined point on 2 threads"
+    );
+    assert_eq!(
+        two.alternatives, multi.alternatives,
+        "same fallbacks on 2 threads"
+    );
+}
+
 /// The stop flag, set by the progress callback at iteration 3, ends the swarm after that
 /// iteration and skips every later stage; never set, `plan_with_stop` is `plan`.
 #[test]
@@ -465,7 +521,14 @@ fn global_stage_on(p: &Problem, threads: usize) -> GlobalOutcome {
     let mut settings = p.task().optimizer.clone();
     settings.seed = p.task().seed;
     in_pool(threads, || {
-        global_stage(p, &settings, p.straight_line_guess(), pso::NoObserver).unwrap()
+        global_stage(
+            p,
+            &settings,
+            p.straight_line_guess(),
+            pso::NoObserver,
+            &std::sync::atomic::AtomicBool::new(false),
+        )
+        .unwrap()
     })
 }
 

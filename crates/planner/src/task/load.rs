@@ -255,6 +255,16 @@ impl Task {
                 ),
             ));
         }
+        if !(1..=crate::task::MAX_STARTS).contains(&s.starts) {
+            return Err(invalid(
+                "search.starts",
+                format!(
+                    "must be between 1 and {}, got {}",
+                    crate::task::MAX_STARTS,
+                    s.starts
+                ),
+            ));
+        }
         if let Some(a) = self.optimizer.archive
             && a.capacity > crate::task::MAX_ARCHIVE
         {
