@@ -445,3 +445,60 @@ fn shipped_minimum_force_task_yields_a_feasible_singularity_free_path() {
     assert!(check["max_force"]["value"].as_f64().unwrap() <= 2500.0);
     assert_eq!(s["t_f"], 20.0);
 }
+
+#[test]
+fn independent_starts_are_listed_in_the_summary_and_a_bad_count_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let task = write(
+        dir.path(),
+        "t.json",
+        &small_task_json(r#", "search": {"starts": 3}, "refine": {"evaluations": 100}"#),
+    );
+    let out = dir.path().join("o");
+    let o = stewart()
+        .args(["plan"])
+        .arg(&task)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let swarms = s["optimizer"]["restarts"]
+        .as_array()
+        .expect("one row per swarm");
+    assert_eq!(swarms.len(), 3, "{swarms:?}");
+    // 12 particles × (1 + 15 iterations) each, unless the stall rule ended one early.
+    for w in swarms {
+        let e = w["evaluations"].as_u64().unwrap();
+        assert!(e > 0 && e <= 12 * 16, "{w}");
+    }
+    let seeds: std::collections::BTreeSet<u64> =
+        swarms.iter().map(|w| w["seed"].as_u64().unwrap()).collect();
+    assert_eq!(seeds.len(), 3, "each swarm its own seed");
+    assert_eq!(swarms[0]["seed"], 3, "the first swarm is the task's seed");
+    // A bad count names the field and writes nothing.
+    let bad = write(
+        dir.path(),
+        "bad.json",
+        &small_task_json(r#", "search": {"starts": 0}"#),
+    );
+    let out_bad = dir.path().join("bad");
+    let o = stewart()
+        .args(["plan"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(&out_bad)
+        .output()
+        .unwrap();
+    assert_ne!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("search.starts"));
+    assert!(!out_bad.exists(), "nothing written");
+}

@@ -57,8 +57,9 @@ pub struct OptimizerReport {
     /// Wall time of the optimisation and check, s (the only non-deterministic field).
     pub wall_time_s: f64,
     /// Every swarm of the main global stage in order, the first (whose figures the
-    /// fields above and the history give) included, when `search.restarts` > 0 (absent
-    /// otherwise). The refined point is the best of them.
+    /// fields above and the history give) included, when `search.restarts` > 0 or
+    /// `search.starts` > 1 (absent otherwise); the extra swarms of `restarts` come
+    /// before the independent ones. The refined point is the best of them.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub restarts: Vec<StartReport>,
 }

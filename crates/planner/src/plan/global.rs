@@ -39,8 +39,8 @@ pub(super) struct GlobalOutcome {
     pub(super) refined: Vec<f64>,
     /// The refinement's report (`None` with `"refine": false`).
     pub(super) refine: Option<crate::RefineReport>,
-    /// Every swarm run, the first included, under `search.restarts` > 0 (empty
-    /// otherwise).
+    /// Every swarm run, the first included, under `search.restarts` > 0 or
+    /// `search.starts` > 1 (empty otherwise).
     pub(super) starts: Vec<StartReport>,
     /// The refinement's candidates not kept, cheapest first (refine.rs,
     /// `refine_keeping_alternatives`; empty with one basin or `"refine": false`).
@@ -51,9 +51,11 @@ pub(super) struct GlobalOutcome {
 /// `settings` from `guess` (particle 0); under `search.restarts` > 0, while the last
 /// swarm stopped on the stall rule and left at least [`min_restart_iterations`]
 /// iterations of the budget `particles × (1 + max_iterations)`, another swarm from the
-/// same guess with seed [`restart_seed`] and what is left; then the local refinement
-/// (refine.rs, a small-step CMA-ES) from the best swarm's best, which is never worse
-/// than it, and under `search.basins` > 1 from its other distinct personal bests too
+/// same guess with seed [`restart_seed`] and what is left; under `search.starts` = K > 1,
+/// K − 1 more swarms with the full budget each (seeds [`start_seed`]), the stop flag
+/// ending them early; then the local refinement (refine.rs, a small-step CMA-ES) from
+/// the best swarm's best, which is never worse than it, and under `search.basins` > 1
+/// from its other distinct personal bests (and the other swarms' bests) too
 /// (basins.rs), the best refined point kept.
 pub(super) fn global_stage<B: pso::Observer>(
     problem: &Problem,
