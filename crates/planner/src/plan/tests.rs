@@ -307,19 +307,33 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
         multi.starts.len(),
         "each start has its own seed"
     );
-    // The refinement starts from the best swarm and is never worse than it.
+    let two = refined_from_the_best_swarm_whatever_the_threads(&on, &multi);
+    assert_eq!(
+        two.alternatives, multi.alternatives,
+        "same fallbacks on 2 threads"
+    );
+}
+
+/// The refinement of a multi-swarm stage starts from the best swarm and is never worse
+/// than it, and the stage on 2 threads has the same swarms and refined point; returns
+/// the 2-thread stage.
+fn refined_from_the_best_swarm_whatever_the_threads(
+    on: &Problem,
+    multi: &GlobalOutcome,
+) -> GlobalOutcome {
     let best = multi
         .starts
         .iter()
         .map(|s| s.best)
         .fold(f64::INFINITY, f64::min);
     assert!(on.evaluate(&multi.refined).pseudo_cost <= best);
-    let two = global_stage_on(&on, 2);
-    assert_eq!(two.starts, multi.starts, "same starts on 2 threads");
+    let two = global_stage_on(on, 2);
+    assert_eq!(two.starts, multi.starts, "same swarms on 2 threads");
     assert_eq!(
         two.refined, multi.refined,
         "same refined point on 2 threads"
     );
+    two
 }
 
 #[test]
@@ -359,19 +373,7 @@ fn independent_starts_each_spend_the_full_budget_and_threads_do_not_matter() {
             .any(|s| s.best != multi.starts[0].best),
         "the other swarms are not copies of the first"
     );
-    // The refinement starts from the best swarm and is never worse than it.
-    let best = multi
-        .starts
-        .iter()
-        .map(|s| s.best)
-        .fold(f64::INFINITY, f64::min);
-    assert!(on.evaluate(&multi.refined).pseudo_cost <= best);
-    let two = global_stage_on(&on, 2);
-    assert_eq!(two.starts, multi.starts, "same swarms on 2 threads");
-    assert_eq!(
-        two.refined, multi.refined,
-        "same refined point on 2 threads"
-    );
+    let two = refined_from_the_best_swarm_whatever_the_threads(&on, &multi);
     assert_eq!(
         two.alternatives, multi.alternatives,
         "same fallbacks on 2 threads"
