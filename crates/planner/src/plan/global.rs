@@ -164,7 +164,13 @@ pub(super) fn global_stage<B: pso::Observer>(
                 position: r.best_position.clone(),
                 cost: r.best_cost,
             });
-        p.personal_bests = bests.chain(best.personal_bests.iter().cloned()).collect();
+        // Into the list the basins are drawn from: the archive when the swarm kept one.
+        let list = if p.archive.is_empty() {
+            &mut p.personal_bests
+        } else {
+            &mut p.archive
+        };
+        *list = bests.chain(list.iter().cloned()).collect();
         pooled = p;
         best = &pooled;
     }

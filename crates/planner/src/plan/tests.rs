@@ -561,3 +561,31 @@ fn with_an_archive_the_basins_start_from_its_members_whatever_the_threads() {
     );
     assert_eq!(two.refined, one.refined, "same refined point on 2 threads");
 }
+
+#[test]
+fn every_independent_swarms_best_is_a_refinement_start_with_or_without_an_archive() {
+    // As many basins as the planner accepts, so that every distinct candidate is
+    // refined: the other swarms' bests must be among the starts, which they are not when
+    // only the best swarm's own list is drawn from.
+    for archive in ["", r#", "archive": {"capacity": 8, "separation": 0.3}"#] {
+        let p = problem_on(
+            "chapter-no-spin.json",
+            &format!(
+                r#", "optimizer": {{"particles": 10, "max_iterations": 8, "stall": null{archive}}},
+                   "refine": {{"evaluations": 100}}, "search": {{"starts": 3, "basins": 64}}"#
+            ),
+        );
+        let stage = global_stage_on(&p, 1);
+        let r = stage.refine.expect("refine is on");
+        assert_eq!(stage.starts.len(), 3);
+        for s in &stage.starts {
+            assert!(
+                r.basins.iter().any(|b| b.cost_before == s.best),
+                "archive {archive:?}: swarm {} (best {}) not refined: {:?}",
+                s.seed,
+                s.best,
+                r.basins
+            );
+        }
+    }
+}
