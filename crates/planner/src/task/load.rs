@@ -52,6 +52,18 @@ pub(crate) fn invalid(field: &str, problem: impl Into<String>) -> TaskError {
     }
 }
 
+/// A count of runs (basins, swarms) `field` must be in `1..=max`.
+fn count_within(field: &str, v: usize, max: usize) -> Result<(), TaskError> {
+    if (1..=max).contains(&v) {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be between 1 and {max}, got {v}"),
+        ))
+    }
+}
+
 impl Task {
     /// Read a task file. The robot path is resolved against the task file's directory.
     ///
@@ -245,26 +257,8 @@ impl Task {
                 "must be non-negative and finite",
             ));
         }
-        if !(1..=crate::task::MAX_BASINS).contains(&s.basins) {
-            return Err(invalid(
-                "search.basins",
-                format!(
-                    "must be between 1 and {}, got {}",
-                    crate::task::MAX_BASINS,
-                    s.basins
-                ),
-            ));
-        }
-        if !(1..=crate::task::MAX_STARTS).contains(&s.starts) {
-            return Err(invalid(
-                "search.starts",
-                format!(
-                    "must be between 1 and {}, got {}",
-                    crate::task::MAX_STARTS,
-                    s.starts
-                ),
-            ));
-        }
+        count_within("search.basins", s.basins, crate::task::MAX_BASINS)?;
+        count_within("search.starts", s.starts, crate::task::MAX_STARTS)?;
         if let Some(a) = self.optimizer.archive
             && a.capacity > crate::task::MAX_ARCHIVE
         {
