@@ -30,6 +30,16 @@ fn small_task_json(extra: &str) -> String {
     )
 }
 
+/// `stewart plan TASK --out OUT`, for further arguments.
+fn plan(task: impl AsRef<Path>, out: impl AsRef<Path>) -> Command {
+    let mut c = stewart();
+    c.arg("plan")
+        .arg(task.as_ref())
+        .arg("--out")
+        .arg(out.as_ref());
+    c
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
@@ -106,11 +116,7 @@ fn plan_writes_outputs_and_is_deterministic_across_thread_counts() {
     let task = write(dir.path(), "t.json", &small_task_json(""));
     let run = |threads: &str| {
         let out = dir.path().join(format!("out{threads}"));
-        let o = stewart()
-            .args(["plan"])
-            .arg(&task)
-            .arg("--out")
-            .arg(&out)
+        let o = plan(&task, &out)
             .args(["--quiet", "--threads", threads])
             .output()
             .unwrap();
@@ -141,11 +147,7 @@ fn plan_writes_outputs_and_is_deterministic_across_thread_counts() {
     assert_eq!(s1["check"]["samples"], 20001);
     // --seed overrides the task's seed and changes the search.
     let out = dir.path().join("seed9");
-    let o = stewart()
-        .args(["plan"])
-        .arg(&task)
-        .arg("--out")
-        .arg(&out)
+    let o = plan(&task, &out)
         .args(["--quiet", "--seed", "9"])
         .output()
         .unwrap();
@@ -202,14 +204,7 @@ fn json_flag_prints_the_summary() {
     let dir = tempfile::tempdir().unwrap();
     let task = write(dir.path(), "t.json", &small_task_json(""));
     let out = dir.path().join("o");
-    let o = stewart()
-        .args(["plan"])
-        .arg(&task)
-        .arg("--out")
-        .arg(&out)
-        .args(["--json"])
-        .output()
-        .unwrap();
+    let o = plan(&task, &out).args(["--json"]).output().unwrap();
     let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let written: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -305,14 +300,7 @@ fn bad_inputs_fail_clearly_and_write_nothing() {
     for (k, (text, expected)) in cases.iter().enumerate() {
         let task = write(dir.path(), &format!("bad{k}.json"), text);
         let out = dir.path().join(format!("out{k}"));
-        let o = stewart()
-            .args(["plan"])
-            .arg(&task)
-            .arg("--out")
-            .arg(&out)
-            .arg("--quiet")
-            .output()
-            .unwrap();
+        let o = plan(&task, &out).arg("--quiet").output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "case {k}: {err}");
         assert!(
@@ -455,14 +443,7 @@ fn independent_starts_are_listed_in_the_summary_and_a_bad_count_is_refused() {
         &small_task_json(r#", "search": {"starts": 3}, "refine": {"evaluations": 100}"#),
     );
     let out = dir.path().join("o");
-    let o = stewart()
-        .args(["plan"])
-        .arg(&task)
-        .arg("--out")
-        .arg(&out)
-        .args(["--quiet"])
-        .output()
-        .unwrap();
+    let o = plan(&task, &out).args(["--quiet"]).output().unwrap();
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -491,13 +472,7 @@ fn independent_starts_are_listed_in_the_summary_and_a_bad_count_is_refused() {
         &small_task_json(r#", "search": {"starts": 0}"#),
     );
     let out_bad = dir.path().join("bad");
-    let o = stewart()
-        .args(["plan"])
-        .arg(&bad)
-        .arg("--out")
-        .arg(&out_bad)
-        .output()
-        .unwrap();
+    let o = plan(&bad, &out_bad).output().unwrap();
     assert_ne!(o.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&o.stderr).contains("search.starts"));
     assert!(!out_bad.exists(), "nothing written");
