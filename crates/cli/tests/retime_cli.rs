@@ -225,6 +225,9 @@ fn time_optimal_task_plans_the_path_for_its_best_timing() {
         .into();
     t["timing"] = serde_json::json!({"time-optimal": {"grid": 40, "final_grid": 200}});
     t["optimizer"] = serde_json::json!({"particles": 12, "max_iterations": 15});
+    // Two independent swarms and the default 4 basins instead of the shipped file's many
+    // swarms and 8 basins: the test's budget, still planning through `search.starts`.
+    t["search"] = serde_json::json!({"starts": 2});
     t["resolution"] = serde_json::json!({"check_samples": 401});
     let task = dir.path().join("t.json");
     std::fs::write(&task, t.to_string()).unwrap();
