@@ -184,21 +184,7 @@ pub(crate) fn plan_from(
     }
     rounds = basin_fallback(problem, rounds, &alternatives);
     rounds = cheaper_basin(problem, rounds, &alternatives, refined_cost);
-    // Optional polish (`search.polish`): the rounds' repair is a short local swarm; a
-    // CMA-ES from its feasible point on the problem with the points priced, kept only if
-    // the dense check still passes.
-    if rounds.report.rounds > 0
-        && rounds.checked.as_ref().is_some_and(|(_, c)| c.feasible)
-        && let Some((x, r)) = crate::refine::polish(&rounds.problem, &rounds.decision)?
-        && x != rounds.decision
-        && !r.rejected_infeasible
-    {
-        let checked = crate::rounds::dense_check(&rounds.problem, &x);
-        if checked.1.feasible {
-            rounds.decision = x;
-            rounds.checked = Some(checked);
-        }
-    }
+    rounds = polish_stage(rounds)?;
     if stopped() {
         return Ok(None);
     }
@@ -391,6 +377,52 @@ fn cheaper_basin(
     rounds
 }
 
+/// The optional polish (`search.polish`) after the constraint-point rounds, when they
+/// ended feasible: the refinement stops on its budget far from converged, and the rounds'
+/// repair is a short local swarm, so a CMA-ES from the rounds' point on the problem with
+/// the points priced usually goes further. A polished point that passes the dense check
+/// is kept. One that breaks a limit between the nodes is not dropped: the rounds run
+/// again from it (adding its violating instants to the points already priced), and
+/// their result is kept when it ends feasible at a lower pseudo-cost than the unpolished
+/// point. (Measured: with a larger polish budget, `force-varied` seed 1 lost its whole
+/// polish to a dense-check failure; docs/planner.md, "The polish through the rounds".)
+/// `polish_rounds` of the report says whether those rounds ran and were kept.
+fn polish_stage(
+    mut rounds: crate::rounds::RoundsOutcome,
+) -> Result<crate::rounds::RoundsOutcome, pso::PsoError> {
+    let feasible =
+        |r: &crate::rounds::RoundsOutcome| r.checked.as_ref().is_some_and(|(_, c)| c.feasible);
+    if !feasible(&rounds) {
+        return Ok(rounds);
+    }
+    let Some((x, r)) = crate::refine::polish(&rounds.problem, &rounds.decision)? else {
+        return Ok(rounds);
+    };
+    if x == rounds.decision || r.cost_after >= r.cost_before {
+        return Ok(rounds);
+    }
+    let checked = crate::rounds::dense_check(&rounds.problem, &x);
+    if checked.1.feasible {
+        rounds.decision = x;
+        rounds.checked = Some(checked);
+        return Ok(rounds);
+    }
+    let final_cost = |r: &crate::rounds::RoundsOutcome| r.problem.evaluate(&r.decision).pseudo_cost;
+    let mut again = crate::rounds::constraint_rounds(&rounds.problem, x);
+    let evaluations = again.report.evaluations;
+    let kept = feasible(&again) && final_cost(&again) < final_cost(&rounds);
+    if kept {
+        let earlier = rounds.report.clone();
+        again.report.after(&earlier);
+        again.report.global_restart = earlier.global_restart;
+        again.report.basin_fallback = earlier.basin_fallback;
+        again.report.cheaper_basin = earlier.cheaper_basin;
+        rounds = again;
+    }
+    rounds.report.polish_rounds = Some(crate::rounds::CheaperBasin { kept, evaluations });
+    Ok(rounds)
+}
+
 /// The cost part of the summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CostReport {
@@ -513,5 +545,7 @@ impl Plan {
 mod global;
 use global::{GlobalOutcome, global_stage};
 
+#[cfg(test)]
+mod repair_tests;
 #[cfg(test)]
 mod tests;

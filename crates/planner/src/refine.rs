@@ -183,7 +183,7 @@ pub(crate) fn refine_keeping_alternatives(
     let RefineSpec::On(settings) = &problem.task().refine else {
         return Ok(None);
     };
-    refine_with(problem, starts, settings.clone()).map(Some)
+    refine_with(problem, starts, settings.clone(), Acceptance::DenseCheck).map(Some)
 }
 
 /// The kept point, its report and the other candidates ([`refine_keeping_alternatives`]).
@@ -191,7 +191,9 @@ pub(crate) type RefinedWithAlternatives = (Vec<f64>, RefineReport, Vec<Vec<f64>>
 
 /// The polish after the constraint-point rounds (`search.polish` evaluations, the
 /// refinement's other settings, or the default refinement's with `"refine": false`);
-/// `None` when `search.polish` is 0.
+/// `None` when `search.polish` is 0. Its point is the lowest the CMA-ES evaluated (never
+/// worse than `start`), **not** dense-checked: the plan checks it and, when it breaks a
+/// limit between the nodes, runs the rounds from it (plan.rs `polish_stage`).
 ///
 /// # Errors
 /// As [`refine`].
@@ -214,6 +216,7 @@ pub(crate) fn polish(
             evaluations,
             ..base
         },
+        Acceptance::Lowest,
     )
     .map(|(x, r, _)| Some((x, r)))
 }
@@ -225,6 +228,7 @@ fn refine_with(
     problem: &Problem,
     starts: &[Vec<f64>],
     settings: cmaes::Settings,
+    accept: Acceptance,
 ) -> Result<RefinedWithAlternatives, pso::PsoError> {
     let clock = Instant::now();
     let settings = cmaes::Settings {
@@ -274,13 +278,21 @@ fn refine_with(
     let mut order: Vec<usize> = (0..runs.len()).collect();
     order.sort_by(|&a, &b| runs[a].best_cost.total_cmp(&runs[b].best_cost));
     let lowest = order[0];
-    let passing = order
-        .iter()
-        .copied()
-        .take_while(|&i| runs[i].best_cost < start_cost)
-        .find(|&i| dense_feasible(problem, &runs[i].best_position));
-    let improved = runs[lowest].best_cost < start_cost;
-    let rejected_infeasible = improved && passing.is_none() && dense_feasible(problem, start);
+    let (passing, rejected_infeasible) = match accept {
+        Acceptance::DenseCheck => {
+            let passing = order
+                .iter()
+                .copied()
+                .take_while(|&i| runs[i].best_cost < start_cost)
+                .find(|&i| dense_feasible(problem, &runs[i].best_position));
+            let improved = runs[lowest].best_cost < start_cost;
+            (
+                passing,
+                improved && passing.is_none() && dense_feasible(problem, start),
+            )
+        }
+        Acceptance::Lowest => (Some(lowest), false),
+    };
     let chosen = passing.unwrap_or(lowest);
     // The candidates not kept, cheapest first (a stable sort: refined points in basin
     // order, then the swarm's best, among equal costs). Only with several basins: one
@@ -330,6 +342,15 @@ fn refine_with(
         wall_time_s: clock.elapsed().as_secs_f64(),
     };
     Ok((best, report, alternatives))
+}
+
+/// How [`refine_with`] chooses among its refined points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Acceptance {
+    /// The lowest that passes the dense check (the refinement's rule, above).
+    DenseCheck,
+    /// The lowest, unchecked: the caller checks it (the polish, plan.rs `polish_stage`).
+    Lowest,
 }
 
 /// The plan's dense check of `x` (the time-optimal one under that timing), as

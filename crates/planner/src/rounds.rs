@@ -67,9 +67,15 @@ pub struct RoundsReport {
     /// Absent when not needed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cheaper_basin: Option<CheaperBasin>,
+    /// Whether the polish (`search.polish`) found a point that failed the dense check and
+    /// the rounds were run again from it (plan.rs `polish_stage`); when kept, the fields
+    /// above add those rounds to the earlier ones. Absent when not needed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub polish_rounds: Option<CheaperBasin>,
 }
 
-/// The repair of [`RoundsReport::cheaper_basin`].
+/// The extra rounds of [`RoundsReport::cheaper_basin`] (from a cheaper refined basin) and
+/// of [`RoundsReport::polish_rounds`] (from the polished point).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheaperBasin {
     /// Whether its rounds ended feasible at a lower pseudo-cost (and it became the plan).
@@ -146,6 +152,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         global_restart: None,
         basin_fallback: None,
         cheaper_basin: None,
+        polish_rounds: None,
     };
     let mut current = problem.clone();
     let mut decision = problem.project(&incumbent);

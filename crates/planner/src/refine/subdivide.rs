@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 
-use super::{RefineSpec, RefinedWithAlternatives, dense_feasible, refine_with};
+use super::{Acceptance, RefineSpec, RefinedWithAlternatives, dense_feasible, refine_with};
 use crate::Problem;
 
 /// `refine.subdivision` of `summary.json`: the second refinement's run.
@@ -67,7 +67,12 @@ pub(crate) fn refine_subdivided(
     }
     let points = subdivision_points(problem);
     let subdivided = problem.with_constraint_points(points.clone(), problem.point_margin());
-    let (x, report, others) = refine_with(&subdivided, starts, settings.clone())?;
+    let (x, report, others) = refine_with(
+        &subdivided,
+        starts,
+        settings.clone(),
+        Acceptance::DenseCheck,
+    )?;
     let summary = SubdivisionReport {
         points: points.len(),
         cost_after: report.cost_after,
