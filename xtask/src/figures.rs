@@ -257,8 +257,10 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     // ... and without the polish after the constraint-point rounds (`search.polish`,
     // which `force-varied` sets too).
     task.search.polish = 0;
-    // ... and with one swarm (`search.starts`, which `force-varied-step` sets).
+    // ... and with one swarm (`search.starts`, which `force-varied-step` sets) and the
+    // default number of refined basins (`search.basins`, which `force-varied` sets).
     task.search.starts = 1;
+    task.search.basins = planner::DEFAULT_BASINS;
     // A task may set its own swarm shape at about the same budget (`"optimizer":
     // {"particles": 160, "max_iterations": 87}`): the reproduction still runs the
     // chapter's.
@@ -287,10 +289,8 @@ fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Probl
     // subdivided refinement that some shipped tasks now set: keep them comparable.
     task.resolution.refine_subdivision = 1;
     // ... and with the refinement's default budget of then, 2000 evaluations per basin
-    // (a task file's own budget is kept).
-    if let planner::RefineSpec::On(r) = &mut task.refine
-        && r.evaluations == planner::DEFAULT_REFINE_EVALUATIONS
-    {
+    // (also where a task file sets its own, as `force-varied` does).
+    if let planner::RefineSpec::On(r) = &mut task.refine {
         r.evaluations = REPRODUCTION_REFINE_EVALUATIONS;
     }
     // ... and with the time plan's `t_f` a searched coordinate (`search.closed_form_time`
@@ -370,6 +370,18 @@ mod tests {
         assert_eq!(o.archive, None);
         assert_ne!(shipped.search.polish, 0, "the shipped task polishes");
         assert_eq!(varied.task().search.polish, 0);
+        // ... and refines the default number of basins at the budget of then, where the
+        // shipped task refines more, longer.
+        assert_ne!(shipped.search.basins, planner::DEFAULT_BASINS);
+        assert_eq!(varied.task().search.basins, planner::DEFAULT_BASINS);
+        assert_eq!(varied.task().search.starts, 1);
+        match (&shipped.refine, &varied.task().refine) {
+            (planner::RefineSpec::On(s), planner::RefineSpec::On(v)) => {
+                assert_ne!(s.evaluations, REPRODUCTION_REFINE_EVALUATIONS);
+                assert_eq!(v.evaluations, REPRODUCTION_REFINE_EVALUATIONS);
+            }
+            other => panic!("the refinement is on in both: {other:?}"),
+        }
         assert_eq!(
             (o.particles, o.max_iterations),
             (CHAPTER_PARTICLES, CHAPTER_ITERATIONS)

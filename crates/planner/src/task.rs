@@ -357,10 +357,12 @@ pub struct SearchSpec {
     /// Widening of the angle box on each side, rad (varied orientation, `"box":
     /// "margin"` only).
     pub angle_margin: f64,
-    /// Evaluations of a CMA-ES polish after constraint-point rounds that moved the point
-    /// and ended feasible (on the problem with the points priced, the refinement's
-    /// settings otherwise; kept only if it still passes the dense check). 0 (default) =
-    /// off; `force-varied` sets 3000. See docs/planner.md, "Polish after the rounds".
+    /// Evaluations of a CMA-ES polish after the constraint-point rounds, when they ended
+    /// feasible (on the problem with the points priced, the refinement's settings
+    /// otherwise). Its point is kept if it passes the dense check; if it breaks a limit
+    /// between the nodes, the rounds run again from it and their result is kept when
+    /// feasible and cheaper. 0 (default) = off; `force-varied` sets 12000. See
+    /// docs/planner.md, "Polish after the rounds" and "The polish through the rounds".
     #[serde(skip_serializing_if = "is_zero")]
     pub polish: u64,
     /// Extra swarms of the global stage, run only on evaluations the swarm saved by
