@@ -401,10 +401,12 @@ fn polish_stage(
     if x == rounds.decision || r.cost_after >= r.cost_before {
         return Ok(rounds);
     }
-    let checked = crate::rounds::dense_check(&rounds.problem, &x);
-    if checked.1.feasible {
+    // The check the rounds use: under the time-optimal timing that of its final timing
+    // (the uniform clock's check would not be the plan's), else the uniform clock's.
+    let (rows, check, _) = crate::timing::rounds_check(&rounds.problem, &x);
+    if check.feasible {
         rounds.decision = x;
-        rounds.checked = Some(checked);
+        rounds.checked = Some((rows, check));
         return Ok(rounds);
     }
     let final_cost = |r: &crate::rounds::RoundsOutcome| r.problem.evaluate(&r.decision).pseudo_cost;
