@@ -8,13 +8,8 @@ use std::time::{Duration, Instant};
 
 use planner::trajectory::INPUT_COLUMNS;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn stewart() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stewart"))
-}
+mod common;
+use common::{assert_success, root, stderr, stewart};
 
 fn printed_robot() -> PathBuf {
     root().join("data/robots/chapter-as-printed.json")
@@ -50,10 +45,6 @@ fn plan_quiet(task: &Path, out: &Path) -> Output {
         .arg("--quiet")
         .output()
         .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// A trajectory CSV of `rows` rows at rest at a well-conditioned pose.
@@ -136,7 +127,7 @@ fn a_closed_pipe_ends_quietly() {
     let csv = rest_csv(dir.path(), 20_000);
     let (first, o) = read_one_line_and_hang_up(inverse_dynamics(&csv));
     assert!(first.starts_with("t,px,"), "{first}");
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_success(&o);
     assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
     assert_eq!(stderr(&o), "", "a closed pipe is not an error to report");
 
@@ -287,7 +278,7 @@ fn inverse_dynamics_reads_the_planners_own_trajectory() {
         .arg(&again)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_success(&o);
     // Same robot, same states: the same columns, bit for bit (round-trip formatting).
     assert_eq!(
         std::fs::read_to_string(&planned).unwrap(),
@@ -328,7 +319,7 @@ fn robot_errors_of_inverse_dynamics_name_the_file_and_a_bom_is_accepted() {
         .arg(&bom_csv)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_success(&o);
     assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 3);
 }
 

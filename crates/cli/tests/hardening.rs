@@ -2,15 +2,14 @@
 //! a value or a clean error, never a panic or an abort (a huge allocation would abort
 //! the test process). Case counts are modest to keep the suite fast.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use dynamics::Robot;
 use proptest::prelude::*;
 use serde_json::{Value, json};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::root;
 
 fn shipped(path: &str) -> String {
     std::fs::read_to_string(root().join(path)).unwrap()

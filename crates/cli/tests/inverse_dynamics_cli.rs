@@ -1,22 +1,17 @@
 //! `stewart inverse-dynamics` as a user runs it.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use dynamics::Robot;
 use dynamics::nalgebra::Vector6;
 use planner::trajectory::{INPUT_COLUMNS, output_header};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::{assert_success, root, stewart};
 
 fn robot_path() -> PathBuf {
     root().join("data/robots/chapter-as-printed.json")
-}
-
-fn stewart() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stewart"))
 }
 
 /// `stewart inverse-dynamics --robot <printed robot> --trajectory INPUT --out OUT`.
@@ -68,7 +63,7 @@ fn forces_match_the_library_and_columns_are_as_documented() {
     let input = write_input(dir.path(), 11);
     let out = dir.path().join("out.csv");
     let o = inverse_dynamics(&input, &out);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_success(&o);
     let robot = Robot::from_file(robot_path()).unwrap();
     let mut rdr = csv::Reader::from_path(&out).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();

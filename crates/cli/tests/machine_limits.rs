@@ -7,9 +7,8 @@ use std::process::Command;
 
 use planner::{Problem, Task};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::{root, summary};
 
 fn chapter() -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(root().join("data/robots/chapter.json")).unwrap())
@@ -51,8 +50,7 @@ fn summary_reports_joint_angles_and_clearance() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = summary(&out);
     let j = &s["check"]["joints"];
     for kind in ["base_bend", "platform_cone"] {
         let w = &j[kind];
@@ -198,9 +196,7 @@ fn shipped_hexapod_tasks_are_feasible() {
             "{name}: {}",
             String::from_utf8_lossy(&o.stderr)
         );
-        let s: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-                .unwrap();
+        let s = summary(&out);
         assert_eq!(s["feasible"], true, "{name}: {s}");
         let j = &s["check"]["joints"];
         for kind in [

@@ -6,13 +6,8 @@ use std::process::Command;
 use dynamics::nalgebra::Vector6;
 use planner::{CostSpec, EnergyDefinition, Orientation, Task, TimeSpec};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn stewart() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stewart"))
-}
+mod common;
+use common::{assert_success, root, stewart, summary};
 
 /// A small task on the printed robot (its static forces need f_max above 7.5 kN).
 fn small_task_json(extra: &str) -> String {
@@ -125,9 +120,7 @@ fn plan_writes_outputs_and_is_deterministic_across_thread_counts() {
             "{}",
             String::from_utf8_lossy(&o.stderr)
         );
-        let mut v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-                .unwrap();
+        let mut v = summary(&out);
         // Wall time is the one field that may differ between runs.
         v["optimizer"]["wall_time_s"] = serde_json::Value::Null;
         v["refine"]["wall_time_s"] = serde_json::Value::Null;
@@ -152,8 +145,7 @@ fn plan_writes_outputs_and_is_deterministic_across_thread_counts() {
         .output()
         .unwrap();
     assert!(o.status.code() == Some(0) || o.status.code() == Some(3));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let v = summary(&out);
     assert_eq!(v["seed"], 9);
     assert_ne!(v["control_points"], s1["control_points"]);
 }
@@ -179,10 +171,7 @@ fn terminal_summary_names_the_electrical_energy_when_the_robot_has_actuator_data
             .find(|l| l.contains("force integral"))
             .unwrap_or_else(|| panic!("no energy line in {stdout}"))
             .to_owned();
-        let v: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(dir.path().join(robot).join("summary.json")).unwrap(),
-        )
-        .unwrap();
+        let v = summary(&dir.path().join(robot));
         (line, v["cost"]["electrical_energy_j"].as_f64())
     };
     // chapter.json carries the servo-drive data: the line shows the summary's number.
@@ -206,8 +195,7 @@ fn json_flag_prints_the_summary() {
     let out = dir.path().join("o");
     let o = plan(&task, &out).args(["--json"]).output().unwrap();
     let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let written: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let written = summary(&out);
     assert_eq!(printed, written);
     assert_eq!(printed["cost"]["kind"], "force");
 }
@@ -408,14 +396,8 @@ fn shipped_minimum_force_task_yields_a_feasible_singularity_free_path() {
         .arg(&path)
         .output()
         .unwrap();
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let s = summary(&out);
+    assert_success(&o);
     assert_eq!(s["feasible"], true, "{s}");
     let check = &s["check"];
     assert_eq!(check["det_sign_changes"], 0);
@@ -444,14 +426,8 @@ fn independent_starts_are_listed_in_the_summary_and_a_bad_count_is_refused() {
     );
     let out = dir.path().join("o");
     let o = plan(&task, &out).args(["--quiet"]).output().unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_success(&o);
+    let s = summary(&out);
     let swarms = s["optimizer"]["restarts"]
         .as_array()
         .expect("one row per swarm");

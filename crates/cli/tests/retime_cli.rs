@@ -1,15 +1,9 @@
 //! `stewart retime` as a user runs it: outputs, exit codes, bad inputs.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn stewart() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stewart"))
-}
+mod common;
+use common::{assert_success, root, stewart, summary};
 
 /// A plan directory holding the summary of the shipped `time` plan
 /// (`stewart plan data/tasks/time.json --seed 1`): its control points, `t_f` and sample
@@ -66,14 +60,8 @@ fn retime_writes_a_faster_feasible_trajectory_at_the_plans_rate() {
         .args(["--out", out.to_str().unwrap(), "--grid", "300"])
         .output()
         .unwrap();
-    assert_eq!(
-        st.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_success(&st);
+    let s = summary(&out);
     assert_eq!(s["feasible"], true);
     let t = &s["timing"];
     let (before, after) = (
@@ -245,12 +233,7 @@ fn time_optimal_task_plans_the_path_for_its_best_timing() {
             .unwrap()
     };
     let st = run(&out, "2");
-    assert_eq!(
-        st.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    assert_success(&st);
     // Same seed, same plan with one thread: identical trajectory.
     let out1 = dir.path().join("out1");
     assert_eq!(run(&out1, "1").status.code(), Some(0));
@@ -258,8 +241,7 @@ fn time_optimal_task_plans_the_path_for_its_best_timing() {
         std::fs::read(out.join("trajectory.csv")).unwrap(),
         std::fs::read(out1.join("trajectory.csv")).unwrap()
     );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = summary(&out);
     assert_eq!(s["feasible"], true);
     let t_f = s["t_f"].as_f64().unwrap();
     assert_eq!(t_f, s["timing"]["t_f_after"].as_f64().unwrap());
@@ -294,14 +276,8 @@ fn smooth_option_costs_time_and_is_reported() {
         ])
         .output()
         .unwrap();
-    assert_eq!(
-        st.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_success(&st);
+    let s = summary(&out);
     let sm = &s["timing"]["smooth"];
     let (t_opt, t_sm) = (
         sm["t_optimal"].as_f64().unwrap(),
@@ -338,8 +314,7 @@ fn default_rate_follows_the_written_rows_not_the_check() {
         "{}",
         String::from_utf8_lossy(&st.stderr)
     );
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let r = summary(&out);
     assert_eq!(
         r["timing"]["rate_hz"].as_f64().unwrap(),
         400.0 / 4.376875774199198

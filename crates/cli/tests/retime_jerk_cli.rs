@@ -3,15 +3,10 @@
 //! plan, and bad limits refused.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn stewart() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stewart"))
-}
+mod common;
+use common::{assert_success, root, stewart, summary};
 
 /// The leg jerk limit of the test, m/s³ (the documented example's; docs/planner.md "Jerk
 /// limit" measures its price on the shipped `time` path at +2.5 %).
@@ -50,12 +45,7 @@ fn plan(dir: &Path) -> (PathBuf, PathBuf) {
         .args(["--quiet", "--seed", "1"])
         .output()
         .unwrap();
-    assert_eq!(
-        st.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    assert_success(&st);
     (task, out)
 }
 
@@ -67,10 +57,6 @@ fn retime(task: &Path, plan: &Path, out: &Path, extra: &[&str]) -> Output {
         .args(extra)
         .output()
         .unwrap()
-}
-
-fn summary(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 
 /// `(t, [l̈_1..l̈_6])` of every row of `out/trajectory.csv`, by column name.
@@ -111,23 +97,13 @@ fn jerk_limited_retime_keeps_the_limit_on_the_written_rows_and_costs_time() {
 
     let bang_dir = dir.path().join("bang");
     let st = retime(&task, &plan, &bang_dir, &[]);
-    assert_eq!(
-        st.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    assert_success(&st);
     let bang = summary(&bang_dir);
     let bang_rows = lddot_rows(&bang_dir);
 
     let jerk_dir = dir.path().join("jerk");
     let st = retime(&task, &plan, &jerk_dir, &["--jerk", &J.to_string()]);
-    assert_eq!(
-        st.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    assert_success(&st);
     let s = summary(&jerk_dir);
     assert_eq!(s["feasible"], true, "{}", s["violations"]);
     let rows = lddot_rows(&jerk_dir);

@@ -4,9 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::{assert_success, root, stderr};
 
 fn stewart(args: &[&std::ffi::OsStr]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_stewart"))
@@ -21,10 +20,6 @@ fn s(p: &Path) -> &std::ffi::OsStr {
 
 fn os(x: &str) -> &std::ffi::OsStr {
     std::ffi::OsStr::new(x)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// A plan of the shipped minimum-force task at a tiny budget (the view does not care how
@@ -68,7 +63,7 @@ fn view_writes_a_page_from_a_task_or_a_robot_and_refuses_bad_input() {
         os("--out"),
         s(&out),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
     let page = std::fs::read_to_string(&out).unwrap();
     assert!(page.contains(r#""f_max":2500"#) && page.contains(r#""samples_total":201"#));
 
@@ -83,7 +78,7 @@ fn view_writes_a_page_from_a_task_or_a_robot_and_refuses_bad_input() {
         os("--out"),
         s(&out2),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
     let page2 = std::fs::read_to_string(&out2).unwrap();
     let f_max = page2.split(r#""f_max":"#).nth(1).unwrap();
     let f_max: f64 = f_max[..f_max.find(',').unwrap()].parse().unwrap();
@@ -161,7 +156,7 @@ fn export_mjcf_writes_xml_and_refuses_bad_input() {
     let robot = root().join("data/robots/chapter.json");
     let out = dir.path().join("robot.xml");
     let o = stewart(&[os("export-mjcf"), s(&robot), os("--out"), s(&out)]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
     let xml = std::fs::read_to_string(&out).unwrap();
     assert!(xml.starts_with("<mujoco") && xml.trim_end().ends_with("</mujoco>"));
     // No task: no stroke or force ranges.
@@ -176,7 +171,7 @@ fn export_mjcf_writes_xml_and_refuses_bad_input() {
         os("--out"),
         s(&out),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
     let xml = std::fs::read_to_string(&out).unwrap();
     assert!(xml.contains(r#"ctrlrange="-2500 2500""#));
     assert!(xml.contains(r#"<body name="platform" pos="1.6 0.2 0.6""#));
@@ -189,7 +184,7 @@ fn export_mjcf_writes_xml_and_refuses_bad_input() {
         os("--out"),
         s(&out),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
     assert!(
         std::fs::read_to_string(&out)
             .unwrap()
