@@ -97,6 +97,22 @@ pub struct BasinFallback {
 }
 
 impl RoundsReport {
+    /// The report before any round: nothing run, added or checked, `max_rounds` allowed.
+    pub(crate) fn none_yet(max_rounds: usize) -> Self {
+        RoundsReport {
+            rounds: 0,
+            max_rounds,
+            points: Vec::new(),
+            feasible_after: Vec::new(),
+            evaluations: 0,
+            skipped: None,
+            global_restart: None,
+            basin_fallback: None,
+            cheaper_basin: None,
+            polish_rounds: None,
+        }
+    }
+
     /// This report of rounds that ran after the `earlier` ones (a global restart, a
     /// basin's rounds): their rounds and evaluations added, their `feasible_after` first.
     pub(crate) fn after(&mut self, earlier: &RoundsReport) {
@@ -142,18 +158,7 @@ pub(crate) fn dense_check(problem: &Problem, decision: &[f64]) -> (Vec<Evaluated
 /// Run the constraint-point rounds from `incumbent` (the optimiser's best).
 pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcome {
     let max_rounds = problem.task().resolution.constraint_rounds;
-    let mut report = RoundsReport {
-        rounds: 0,
-        max_rounds,
-        points: Vec::new(),
-        feasible_after: Vec::new(),
-        evaluations: 0,
-        skipped: None,
-        global_restart: None,
-        basin_fallback: None,
-        cheaper_basin: None,
-        polish_rounds: None,
-    };
+    let mut report = RoundsReport::none_yet(max_rounds);
     let mut current = problem.clone();
     let mut decision = problem.project(&incumbent);
     let (rows, c, mut clock) = crate::timing::rounds_check(&current, &decision);

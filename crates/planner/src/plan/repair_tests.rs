@@ -50,15 +50,9 @@ fn infeasible_rounds(limits: &str) -> (pso::Settings, RoundsOutcome) {
         checked: Some(checked),
         report: RoundsReport {
             rounds: 1,
-            max_rounds: 2,
             points,
             feasible_after: vec![false, false],
-            evaluations: 0,
-            skipped: None,
-            global_restart: None,
-            basin_fallback: None,
-            cheaper_basin: None,
-            polish_rounds: None,
+            ..RoundsReport::none_yet(2)
         },
     };
     (settings, outcome)
