@@ -15,8 +15,8 @@ TASKS = REPO / "data" / "tasks"
 # 201 written rows keep the check fast and the trajectory arrays and CSVs small.
 CI_OPTIMIZER = {"particles": 12, "max_iterations": 15}
 CI_SAMPLES = 201
-# The local stages a task file may enlarge (`force-varied`: 8 swarms, 16 basins of 6000
-# evaluations, a 12000-evaluation polish, ~11 s a plan) are capped to a CI budget too; the
+# The local stages a task file may enlarge (`force-varied`: 12 swarms, 24 basins of 6000
+# evaluations, a 12000-evaluation polish, over 10 s a plan) are capped to a CI budget too; the
 # stages still run, so the tests still see them.
 CI_REFINE_EVALUATIONS = 300
 CI_SEARCH_CAPS = {"starts": 2, "basins": 4, "polish": 300}
