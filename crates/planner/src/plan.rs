@@ -276,7 +276,7 @@ fn global_restart(
         &AtomicBool::new(false),
     )?;
     let second = crate::rounds::constraint_rounds(with_points, stage.refined);
-    let feasible = second.checked.as_ref().is_some_and(|(_, c)| c.feasible);
+    let feasible = second.feasible();
     let restart = crate::rounds::GlobalRestart {
         feasible,
         evaluations: stage.swarm.evaluations
@@ -318,9 +318,8 @@ fn basin_fallback(
     for (k, x) in alternatives.iter().enumerate() {
         let mut other = crate::rounds::constraint_rounds(problem, x.clone());
         evaluations += other.report.evaluations;
-        if other.checked.as_ref().is_some_and(|(_, c)| c.feasible) {
+        if other.feasible() {
             other.report.after(&rounds.report);
-            other.report.global_restart = rounds.report.global_restart.clone();
             other.report.basin_fallback = Some(crate::rounds::BasinFallback {
                 tried: k + 1,
                 feasible: true,
@@ -351,30 +350,39 @@ fn basin_fallback(
 /// was); when kept, the report adds the first rounds to the new ones.
 fn cheaper_basin(
     problem: &Problem,
-    mut rounds: crate::rounds::RoundsOutcome,
+    rounds: crate::rounds::RoundsOutcome,
     alternatives: &[Vec<f64>],
     refined_cost: f64,
 ) -> crate::rounds::RoundsOutcome {
-    let feasible =
-        |r: &crate::rounds::RoundsOutcome| r.checked.as_ref().is_some_and(|(_, c)| c.feasible);
     let Some(cheaper) = alternatives.first() else {
         return rounds;
     };
-    if !feasible(&rounds) || problem.evaluate(cheaper).pseudo_cost >= refined_cost {
+    if !rounds.feasible() || problem.evaluate(cheaper).pseudo_cost >= refined_cost {
         return rounds;
     }
-    let final_cost = |r: &crate::rounds::RoundsOutcome| r.problem.evaluate(&r.decision).pseudo_cost;
-    let mut other = crate::rounds::constraint_rounds(problem, cheaper.clone());
-    let evaluations = other.report.evaluations;
-    let kept = feasible(&other) && final_cost(&other) < final_cost(&rounds);
-    if kept {
-        other.report.after(&rounds.report);
-        other.report.global_restart = rounds.report.global_restart.clone();
-        other.report.basin_fallback = rounds.report.basin_fallback.clone();
-        rounds = other;
-    }
-    rounds.report.cheaper_basin = Some(crate::rounds::CheaperBasin { kept, evaluations });
+    let other = crate::rounds::constraint_rounds(problem, cheaper.clone());
+    let (mut rounds, repair) = keep_if_cheaper(rounds, other);
+    rounds.report.cheaper_basin = Some(repair);
     rounds
+}
+
+/// The rounds `other`, run from a repair's candidate (`cheaper_basin`, `polish_stage`),
+/// replace `rounds` when they end feasible at a lower pseudo-cost, their report then
+/// adding `rounds`' ([`crate::rounds::RoundsReport::after`]). Returns the outcome kept
+/// and the repair's record.
+fn keep_if_cheaper(
+    rounds: crate::rounds::RoundsOutcome,
+    mut other: crate::rounds::RoundsOutcome,
+) -> (crate::rounds::RoundsOutcome, crate::rounds::CheaperBasin) {
+    let evaluations = other.report.evaluations;
+    let kept = other.feasible() && other.final_cost() < rounds.final_cost();
+    let outcome = if kept {
+        other.report.after(&rounds.report);
+        other
+    } else {
+        rounds
+    };
+    (outcome, crate::rounds::CheaperBasin { kept, evaluations })
 }
 
 /// The optional polish (`search.polish`) after the constraint-point rounds, when they
@@ -390,15 +398,14 @@ fn cheaper_basin(
 fn polish_stage(
     mut rounds: crate::rounds::RoundsOutcome,
 ) -> Result<crate::rounds::RoundsOutcome, pso::PsoError> {
-    let feasible =
-        |r: &crate::rounds::RoundsOutcome| r.checked.as_ref().is_some_and(|(_, c)| c.feasible);
-    if !feasible(&rounds) {
+    if !rounds.feasible() {
         return Ok(rounds);
     }
     let Some((x, r)) = crate::refine::polish(&rounds.problem, &rounds.decision)? else {
         return Ok(rounds);
     };
-    if x == rounds.decision || r.cost_after >= r.cost_before {
+    // The polish never ends above its start; at it, the point is unchanged.
+    if r.cost_after >= r.cost_before {
         return Ok(rounds);
     }
     // The check the rounds use: under the time-optimal timing that of its final timing
@@ -409,19 +416,9 @@ fn polish_stage(
         rounds.checked = Some((rows, check));
         return Ok(rounds);
     }
-    let final_cost = |r: &crate::rounds::RoundsOutcome| r.problem.evaluate(&r.decision).pseudo_cost;
-    let mut again = crate::rounds::constraint_rounds(&rounds.problem, x);
-    let evaluations = again.report.evaluations;
-    let kept = feasible(&again) && final_cost(&again) < final_cost(&rounds);
-    if kept {
-        let earlier = rounds.report.clone();
-        again.report.after(&earlier);
-        again.report.global_restart = earlier.global_restart;
-        again.report.basin_fallback = earlier.basin_fallback;
-        again.report.cheaper_basin = earlier.cheaper_basin;
-        rounds = again;
-    }
-    rounds.report.polish_rounds = Some(crate::rounds::CheaperBasin { kept, evaluations });
+    let again = crate::rounds::constraint_rounds(&rounds.problem, x);
+    let (mut rounds, repair) = keep_if_cheaper(rounds, again);
+    rounds.report.polish_rounds = Some(repair);
     Ok(rounds)
 }
 

@@ -114,13 +114,25 @@ impl RoundsReport {
     }
 
     /// This report of rounds that ran after the `earlier` ones (a global restart, a
-    /// basin's rounds): their rounds and evaluations added, their `feasible_after` first.
+    /// basin's rounds, the polish's): their rounds and evaluations added, their
+    /// `feasible_after` first, and the records of the repairs that led here
+    /// (`global_restart`, `basin_fallback`, `cheaper_basin`, `polish_rounds`) kept where
+    /// this report has none of its own.
     pub(crate) fn after(&mut self, earlier: &RoundsReport) {
         self.rounds += earlier.rounds;
         self.evaluations += earlier.evaluations;
         let mut fa = earlier.feasible_after.clone();
         fa.extend(self.feasible_after.iter().copied());
         self.feasible_after = fa;
+        fn keep<T: Clone>(own: &mut Option<T>, earlier: &Option<T>) {
+            if own.is_none() {
+                own.clone_from(earlier);
+            }
+        }
+        keep(&mut self.global_restart, &earlier.global_restart);
+        keep(&mut self.basin_fallback, &earlier.basin_fallback);
+        keep(&mut self.cheaper_basin, &earlier.cheaper_basin);
+        keep(&mut self.polish_rounds, &earlier.polish_rounds);
     }
 }
 
@@ -145,6 +157,18 @@ pub struct RoundsOutcome {
     pub checked: Option<(Vec<EvaluatedRow>, DenseCheck)>,
     /// What happened.
     pub report: RoundsReport,
+}
+
+impl RoundsOutcome {
+    /// Whether the last dense check passed (`false` when there was none).
+    pub(crate) fn feasible(&self) -> bool {
+        self.checked.as_ref().is_some_and(|(_, c)| c.feasible)
+    }
+
+    /// The pseudo-cost of the final decision on the problem with its constraint points.
+    pub(crate) fn final_cost(&self) -> f64 {
+        self.problem.evaluate(&self.decision).pseudo_cost
+    }
 }
 
 /// Dense check of a decision on the uniform clock, with the continuous singularity test.

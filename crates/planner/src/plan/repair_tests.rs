@@ -257,8 +257,9 @@ fn a_polished_point_that_breaks_a_limit_between_the_nodes_goes_through_the_round
     // The slow path keeps `f_max` everywhere (no rounds needed). The force cost falls
     // with the travel time, so the polish, on the problem without constraint points,
     // speeds the path up (30 s to 2.4 s in its 1000 evaluations, measured when the test
-    // was written) until only the nodes keep `f_max`: its point breaks it between them. The plan's polish stage must not drop that point but repair it.
-    // Four rounds: the repair needs three here (measured).
+    // was written) until only the nodes keep `f_max`: its point breaks it between them.
+    // The plan's polish stage must not drop that point but repair it. Four rounds: the
+    // repair needs three here (measured).
     let p = polish_problem(1000, 4);
     let start = crate::rounds::constraint_rounds(&p, slow_path());
     assert!(start.checked.as_ref().is_some_and(|(_, c)| c.feasible));
