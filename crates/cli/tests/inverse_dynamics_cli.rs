@@ -8,7 +8,7 @@ use dynamics::nalgebra::Vector6;
 use planner::trajectory::{INPUT_COLUMNS, output_header};
 
 mod common;
-use common::{assert_success, root, stewart};
+use common::{assert_success, root, stderr, stewart};
 
 fn robot_path() -> PathBuf {
     root().join("data/robots/chapter-as-printed.json")
@@ -110,7 +110,7 @@ fn bad_input_names_the_problem_and_writes_nothing() {
         std::fs::write(&input, text).unwrap();
         let out = dir.path().join("never.csv");
         let o = inverse_dynamics(&input, &out);
-        let err = String::from_utf8_lossy(&o.stderr);
+        let err = stderr(&o);
         assert!(!o.status.success(), "{expected}");
         assert!(
             err.contains(expected),
@@ -129,7 +129,7 @@ fn bad_input_names_the_problem_and_writes_nothing() {
         .output()
         .unwrap();
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent.json"));
+    assert!(stderr(&o).contains("/nonexistent.json"));
 }
 
 #[test]
@@ -147,7 +147,7 @@ fn a_leg_along_its_joint_axis_names_row_and_leg_once() {
     let out = dir.path().join("out.csv");
     let o = inverse_dynamics(&input, &out);
     assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = stderr(&o);
     assert!(err.contains("row 2"), "{err}");
     assert_eq!(err.matches("leg 4").count(), 1, "{err}");
     assert!(!out.exists());

@@ -8,7 +8,7 @@ use std::process::Command;
 use planner::{Problem, Task};
 
 mod common;
-use common::{root, summary};
+use common::{root, stderr, summary};
 
 fn chapter() -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(root().join("data/robots/chapter.json")).unwrap())
@@ -45,11 +45,7 @@ fn summary_reports_joint_angles_and_clearance() {
     let task = task_on(dir.path(), &chapter());
     let out = dir.path().join("out");
     let o = plan(&task, &out);
-    assert!(
-        matches!(o.status.code(), Some(0 | 3)),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
     let s = summary(&out);
     let j = &s["check"]["joints"];
     for kind in ["base_bend", "platform_cone"] {
@@ -106,7 +102,7 @@ fn ends_outside_the_machine_limits_are_refused_and_nothing_is_written() {
         let task = task_on(&sub, robot);
         let out = sub.join("out");
         let o = plan(&task, &out);
-        let err = String::from_utf8_lossy(&o.stderr);
+        let err = stderr(&o);
         assert_eq!(o.status.code(), Some(1), "case {k}: {err}");
         assert!(
             err.contains(expected),
@@ -190,12 +186,7 @@ fn shipped_hexapod_tasks_are_feasible() {
         std::fs::write(&path, task.to_string()).unwrap();
         let out = dir.path().join(name);
         let o = plan(&path, &out);
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{name}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
         let s = summary(&out);
         assert_eq!(s["feasible"], true, "{name}: {s}");
         let j = &s["check"]["joints"];

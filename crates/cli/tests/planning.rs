@@ -7,7 +7,7 @@ use dynamics::nalgebra::Vector6;
 use planner::{CostSpec, EnergyDefinition, Orientation, Task, TimeSpec};
 
 mod common;
-use common::{assert_success, root, stewart, summary};
+use common::{assert_success, root, stderr, stewart, summary};
 
 /// A small task on the printed robot (its static forces need f_max above 7.5 kN).
 fn small_task_json(extra: &str) -> String {
@@ -118,7 +118,7 @@ fn plan_writes_outputs_and_is_deterministic_across_thread_counts() {
         assert!(
             o.status.code() == Some(0) || o.status.code() == Some(3),
             "{}",
-            String::from_utf8_lossy(&o.stderr)
+            stderr(&o)
         );
         let mut v = summary(&out);
         // Wall time is the one field that may differ between runs.
@@ -289,7 +289,7 @@ fn bad_inputs_fail_clearly_and_write_nothing() {
         let task = write(dir.path(), &format!("bad{k}.json"), text);
         let out = dir.path().join(format!("out{k}"));
         let o = plan(&task, &out).arg("--quiet").output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
+        let err = stderr(&o);
         assert_eq!(o.status.code(), Some(1), "case {k}: {err}");
         assert!(
             err.contains(expected),
@@ -303,7 +303,7 @@ fn bad_inputs_fail_clearly_and_write_nothing() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("/no/such/task.json"));
+    assert!(stderr(&o).contains("/no/such/task.json"));
 }
 
 #[test]
@@ -450,6 +450,6 @@ fn independent_starts_are_listed_in_the_summary_and_a_bad_count_is_refused() {
     let out_bad = dir.path().join("bad");
     let o = plan(&bad, &out_bad).output().unwrap();
     assert_ne!(o.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("search.starts"));
+    assert!(stderr(&o).contains("search.starts"));
     assert!(!out_bad.exists(), "nothing written");
 }

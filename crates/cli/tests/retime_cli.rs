@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{assert_success, root, stewart, summary};
+use common::{assert_success, root, stderr, stewart, summary};
 
 /// A plan directory holding the summary of the shipped `time` plan
 /// (`stewart plan data/tasks/time.json --seed 1`): its control points, `t_f` and sample
@@ -137,13 +137,8 @@ fn a_path_outside_the_length_limits_exits_3_with_outputs() {
         .args(["--out", out.to_str().unwrap(), "--grid", "200"])
         .output()
         .unwrap();
-    assert_eq!(
-        st.status.code(),
-        Some(3),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
-    assert!(String::from_utf8_lossy(&st.stderr).contains("l_min"));
+    assert_eq!(st.status.code(), Some(3), "{}", stderr(&st));
+    assert!(stderr(&st).contains("l_min"));
     assert!(out.join("trajectory.csv").exists() && out.join("summary.json").exists());
 }
 
@@ -161,10 +156,7 @@ fn bad_inputs_exit_1_and_write_nothing() {
             .output()
             .unwrap();
         assert!(!out.exists(), "{extra:?} wrote output");
-        (
-            st.status.code(),
-            String::from_utf8_lossy(&st.stderr).to_string(),
-        )
+        (st.status.code(), stderr(&st))
     };
     let (code, err) = run(&dir.path().join("missing"), &[]);
     assert_eq!(code, Some(1));
@@ -312,7 +304,7 @@ fn default_rate_follows_the_written_rows_not_the_check() {
     assert!(
         st.status.code() == Some(0) || st.status.code() == Some(3),
         "{}",
-        String::from_utf8_lossy(&st.stderr)
+        stderr(&st)
     );
     let r = summary(&out);
     assert_eq!(

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod common;
-use common::{assert_success, root, stewart, summary};
+use common::{assert_success, root, stderr, stewart, summary};
 
 /// The leg jerk limit of the test, m/s³ (the documented example's; docs/planner.md "Jerk
 /// limit" measures its price on the shipped `time` path at +2.5 %).
@@ -188,7 +188,7 @@ fn bad_jerk_limits_exit_non_zero_naming_jerk_and_write_nothing() {
     {
         let out = dir.path().join(format!("never-{k}"));
         let st = retime(&task, &plan, &out, bad);
-        let err = String::from_utf8_lossy(&st.stderr);
+        let err = stderr(&st);
         assert!(
             !st.status.success() && st.status.code().is_some(),
             "{bad:?}: exit {:?}",
