@@ -98,7 +98,11 @@ pub(crate) fn point_penalty_with(
             total += SINGULAR_NODE_PENALTY;
             continue;
         };
-        if id.det_jacobian * problem.det_sign() <= 0.0 {
+        // Below the dense check's near-zero threshold, not only of the other sign: the
+        // rounds add the instant of the smallest `det` the check found, where a path that
+        // touches the singularity surface (or crosses it and back between two samples)
+        // may still have the start's sign.
+        if id.det_jacobian * problem.det_sign() < problem.near_zero_det() {
             v.det_sign_flips += 1;
             total += SIGN_FLIP_NODE_PENALTY;
         }
@@ -326,7 +330,7 @@ pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
     let sign = problem.det_sign();
     let zero = vec![0.0; dim];
     let mut p = vec![0.0; dim];
-    let mut g = |t: f64| -> f64 {
+    let g = |t: f64| -> f64 {
         spline.position(t, &mut p).expect("t in range");
         let (x, _, _) = problem.task_state(&p, &zero, &zero);
         det_signed(problem, &x, sign)
@@ -351,7 +355,28 @@ pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
         )
         .collect();
     let threshold = NEAR_ZERO_DET_FRACTION * vals[0].abs().min(vals[n - 1].abs());
-    let (mut best, mut best_t) = (f64::INFINITY, t0);
+    let (best, best_t, minima) = refine_minima(&ts, &vals, g, GOLDEN_ITERATIONS);
+    DetRefined {
+        min_signed_det: best,
+        t: best_t,
+        threshold,
+        minima_refined: minima,
+        ok: best >= threshold,
+    }
+}
+
+/// The smallest value of `g` found from its samples `vals` at the increasing instants
+/// `ts`: each local minimum of the samples refined by golden-section search over its two
+/// neighbouring intervals (`iterations` steps, each one call of `g`). Returns that value,
+/// its instant and the number of local minima refined.
+pub(crate) fn refine_minima(
+    ts: &[f64],
+    vals: &[f64],
+    mut g: impl FnMut(f64) -> f64,
+    iterations: usize,
+) -> (f64, f64, usize) {
+    let n = vals.len();
+    let (mut best, mut best_t) = (f64::INFINITY, ts.first().copied().unwrap_or(0.0));
     let mut minima = 0;
     for k in 0..n {
         let is_min = (k == 0 || vals[k] <= vals[k - 1]) && (k + 1 == n || vals[k] <= vals[k + 1]);
@@ -368,7 +393,7 @@ pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
         let mut c = b - r * (b - a);
         let mut d = a + r * (b - a);
         let (mut gc, mut gd) = (g(c), g(d));
-        for _ in 0..GOLDEN_ITERATIONS {
+        for _ in 0..iterations {
             if gc < gd {
                 b = d;
                 d = c;
@@ -390,13 +415,21 @@ pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
             }
         }
     }
-    DetRefined {
-        min_signed_det: best,
-        t: best_t,
-        threshold,
-        minima_refined: minima,
-        ok: best >= threshold,
-    }
+    (best, best_t, minima)
+}
+
+/// `sign·det(Jacob)` at the pose of path parameter `s` of `path` (a spline on `[0, 1]`);
+/// 0 where the kinematics fail.
+pub(crate) fn det_signed_at(
+    problem: &Problem,
+    path: &RestToRestSpline,
+    s: f64,
+    p: &mut [f64],
+) -> f64 {
+    path.position(s, p).expect("s in [0, 1]");
+    let zero = vec![0.0; problem.dim()];
+    let (x, _, _) = problem.task_state(p, &zero, &zero);
+    det_signed(problem, &x, problem.det_sign())
 }
 
 fn det_signed(problem: &Problem, x: &Vector6<f64>, sign: f64) -> f64 {
@@ -570,5 +603,54 @@ pub(crate) mod tests {
         let points = violating_instants(&p, &rows, &check, p.travel_time(&d));
         let e = p.with_constraint_points(points, 0.0).evaluate(&d);
         assert!(e.violations.det_sign_flips > 0, "{:?}", e.violations);
+    }
+
+    /// A path that touches the singularity surface without crossing it: `det` keeps the
+    /// start's sign but falls below the dense check's near-zero threshold. The dense check
+    /// refuses it, and the constraint point the rounds add at that instant prices it
+    /// (before, a point priced only the other sign, so the rounds could not repair it).
+    #[test]
+    fn a_constraint_point_where_det_touches_zero_is_priced() {
+        let p = problem(r#", "orientation": "varied""#);
+        let twist = |amp: f64| {
+            let t = &TIME_PLAN;
+            vec![
+                t[0], t[1], t[2], amp, 0.0, 0.0, t[3], t[4], t[5], amp, 0.0, 0.0, 20.0,
+            ]
+        };
+        let lowest = |amp: f64| refine_det(&p, &twist(amp), 20_001);
+        // Half the threshold: close enough to count as touching, far enough from 0 for
+        // the inverse dynamics at the point to succeed (at `det` ≈ 0 they fail, and a
+        // failed point was priced before too).
+        let below_half = |amp: f64| {
+            let r = lowest(amp);
+            r.min_signed_det < 0.5 * r.threshold
+        };
+        let (mut lo, mut hi) = (0.0, 3.0);
+        assert!(below_half(hi) && lowest(lo).ok, "construction");
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if below_half(mid) { hi = mid } else { lo = mid }
+        }
+        let d = twist(hi);
+        let r = lowest(hi);
+        assert!(
+            r.min_signed_det > 0.0 && !r.ok,
+            "construction: touching, not crossing: {r:?}"
+        );
+        let (rows, check) = dense_check(&p, &d);
+        assert!(!check.feasible, "{:?}", check.violations);
+        let points = violating_instants(&p, &rows, &check, p.travel_time(&d));
+        let spline = p.spline(&d);
+        let at = (r.t - spline.t0()) / spline.duration();
+        assert!(
+            points.iter().any(|&s| (s - at).abs() < 1e-12),
+            "the instant of the smallest det is a point: {points:?} vs {at}"
+        );
+        let e = p.with_constraint_points(vec![at], 0.0).evaluate(&d);
+        assert!(e.violations.det_sign_flips > 0, "{:?}", e.violations);
+        // Away from the touching instant a point sees nothing.
+        let e = p.with_constraint_points(vec![0.02], 0.0).evaluate(&d);
+        assert_eq!(e.violations.det_sign_flips, 0, "{:?}", e.violations);
     }
 }

@@ -46,6 +46,12 @@ pub struct ViolationCounts {
     pub singular_nodes: usize,
     /// Nodes where `det(Jacob)` has the opposite sign to the start's.
     pub det_sign_flips: usize,
+    /// Paths whose `sign·det(Jacob)` falls below the near-zero threshold of the dense
+    /// check (`check::NEAR_ZERO_DET_FRACTION` of the smaller end value) at a grid point or
+    /// between two, found by golden-section search from the grid's local minima (the
+    /// time-optimal timing's evaluation, `timing.rs`; 0 or 1).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub det_dips: usize,
     /// Violated (segment, leg) force–speed envelope checks (robots with actuator data).
     #[serde(skip_serializing_if = "is_zero")]
     pub envelope: usize,
@@ -111,6 +117,9 @@ pub struct Problem {
     free_len: usize,
     lambda: f64,
     det_sign: f64,
+    /// The dense check's near-zero threshold of `sign·det(Jacob)`:
+    /// [`crate::check::NEAR_ZERO_DET_FRACTION`] of the smaller `|det|` of the two ends.
+    near_zero_det: f64,
     /// Constraint points (fractions `t/t_f`), see `constraints.rs`.
     points: Vec<f64>,
     /// Shortest and longest measured leg length and largest static force at the two
@@ -273,6 +282,7 @@ impl Problem {
             start: pick(&task.start),
             goal: pick(&task.goal),
             det_sign: dets[0].signum(),
+            near_zero_det: crate::check::NEAR_ZERO_DET_FRACTION * dets[0].abs().min(dets[1].abs()),
             robot,
             task,
             dim,
@@ -494,6 +504,13 @@ impl Problem {
     /// Sign of `det(Jacob)` at the start (the side of the singularity surface to stay on).
     pub fn det_sign(&self) -> f64 {
         self.det_sign
+    }
+
+    /// The dense check's near-zero threshold of `sign·det(Jacob)`
+    /// ([`crate::check::NEAR_ZERO_DET_FRACTION`] of the smaller `|det|` at start and goal):
+    /// a pose below it touches the singularity surface.
+    pub fn near_zero_det(&self) -> f64 {
+        self.near_zero_det
     }
 
     /// The pseudo-cost of Eq. 31 and its parts for a decision vector.

@@ -297,6 +297,9 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     let pm = problem.point_margin();
     let mut margins: Vec<f64> = Vec::with_capacity(n + 1);
     let mut kin = dynamics::Kinematics::default();
+    // `sign·det(Jacob)` at the grid points (not the constraint points), for the
+    // continuous singularity test below.
+    let (mut det_s, mut det_v) = (Vec::with_capacity(n + 1), Vec::with_capacity(n + 1));
     for (s, is_point) in timing_grid(n, problem.constraint_points()) {
         match retime::path_point_with_kinematics(problem, &path, s, &mut buf, &mut kin) {
             Ok(pt) => {
@@ -308,6 +311,8 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
                     if pt.at_rest.det_jacobian.signum() != problem.det_sign() {
                         v.det_sign_flips += 1;
                     }
+                    det_s.push(s);
+                    det_v.push(pt.at_rest.det_jacobian * problem.det_sign());
                     for i in 0..6 {
                         let l = pt.at_rest.lengths[i] - offset(i);
                         min_len[i] = min_len[i].min(l);
@@ -351,8 +356,11 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     if let Some(tracker) = &machine {
         pen += tracker.penalty(problem.robot(), style, m, &mut v);
     }
+    if v.det_sign_flips == 0 && v.singular_nodes == 0 && det_dips(problem, &path, &det_s, &det_v) {
+        v.det_dips = 1;
+    }
     pen += v.singular_nodes as f64 * SINGULAR_NODE_PENALTY
-        + v.det_sign_flips as f64 * SIGN_FLIP_NODE_PENALTY;
+        + (v.det_sign_flips + v.det_dips) as f64 * SIGN_FLIP_NODE_PENALTY;
     let t_cap = match task.time {
         crate::TimeSpec::Free { max, .. } => max,
         crate::TimeSpec::Fixed(t) => t,
@@ -447,6 +455,27 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
         travel_time,
         violations: v,
     }
+}
+
+/// Golden-section steps per local minimum of `sign·det(Jacob)` on the timing grid: the
+/// bracket (two grid intervals, 1/75 of the path at the default 150) shrinks by
+/// `0.618^30 ≈ 5e-7` of itself, to about 1e-8 of the path, finer than the dense check's
+/// 20,001 samples (5e-5).
+const DET_GOLDEN_ITERATIONS: usize = 30;
+
+/// Whether the path's `sign·det(Jacob)` (samples `vals` at the grid points `ts`, none of
+/// them singular or of the other sign) falls below the dense check's near-zero threshold
+/// ([`Problem::near_zero_det`]) at a grid point or between two: the continuous
+/// singularity test of the dense check (`constraints::refine_det`) on the timing grid.
+/// Without it a path may cross a singularity and come back between two grid points,
+/// where its forces peak in an instant no grid point sees, and price as fast
+/// (`time-optimal.json` seed 6 refined to such a path at 2.27 s; docs/planner.md, "The
+/// singularity test between the timing grid's points").
+fn det_dips(problem: &Problem, path: &spline::RestToRestSpline, ts: &[f64], vals: &[f64]) -> bool {
+    let mut p = vec![0.0; problem.dim()];
+    let g = |s: f64| crate::constraints::det_signed_at(problem, path, s, &mut p);
+    let (min, _, _) = crate::constraints::refine_minima(ts, vals, g, DET_GOLDEN_ITERATIONS);
+    min < problem.near_zero_det()
 }
 
 /// The swarm's timing grid: `n` equal intervals of `s`, merged with the constraint

@@ -306,6 +306,51 @@ fn rounds_under_the_optimal_timing_catch_a_limit_broken_between_the_grid_points(
     );
 }
 
+#[test]
+fn a_path_that_crosses_det_zero_and_back_between_the_grid_points_is_priced_as_a_flip() {
+    // The constraints test's construction (`a_path_crossing_det_zero_between_samples_is_refused`):
+    // a varied-orientation path that twists out and back, its amplitude bisected until
+    // it just crosses the singularity surface, so the stretch of the other sign is far
+    // shorter than a grid interval of the swarm's timing.
+    let extra =
+        r#", "orientation": "varied", "cost": "time", "timing": {"time-optimal": {"grid": 40}}"#;
+    let p = crate::constraints::tests::problem_on("chapter.json", extra);
+    let twist = |amp: f64| {
+        let t = &crate::constraints::tests::TIME_PLAN;
+        vec![
+            t[0], t[1], t[2], amp, 0.0, 0.0, t[3], t[4], t[5], amp, 0.0, 0.0, 20.0,
+        ]
+    };
+    let crosses =
+        |amp: f64| crate::constraints::refine_det(&p, &twist(amp), 20_001).min_signed_det < 0.0;
+    let (mut lo, mut hi) = (0.0, 3.0);
+    assert!(
+        crosses(hi) && !crosses(lo),
+        "construction: 3 rad crosses, 0 does not"
+    );
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if crosses(mid) { hi = mid } else { lo = mid }
+    }
+    let e = p.evaluate(&twist(hi));
+    assert_eq!(
+        (e.violations.det_sign_flips, e.violations.singular_nodes),
+        (0, 0),
+        "construction: no grid point sees the crossing: {:?}",
+        e.violations
+    );
+    // The golden-section search from the grid's local minima finds it, and prices it as
+    // a sign flip at a node: no fast time can make up for it.
+    assert_eq!(e.violations.det_dips, 1, "{:?}", e.violations);
+    assert!(e.penalty >= SIGN_FLIP_NODE_PENALTY, "{}", e.penalty);
+    // Half the twist stays well clear of the surface: no dip, no such penalty.
+    let clear = twist(0.5 * lo);
+    assert!(crate::constraints::refine_det(&p, &clear, 20_001).ok);
+    let e = p.evaluate(&clear);
+    assert_eq!(e.violations.det_dips, 0, "{:?}", e.violations);
+    assert!(e.penalty < SIGN_FLIP_NODE_PENALTY, "{}", e.penalty);
+}
+
 /// The timing problem and points of the fixture path on `n` intervals, node margin 1 %.
 fn grid_problem(p: &Problem, n: usize) -> (topp::Problem, Vec<crate::retime::PathPoint>) {
     let path = crate::retime::path_of(p, &time_plan_path(5.0));
