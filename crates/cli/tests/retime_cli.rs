@@ -208,6 +208,8 @@ fn time_optimal_task_plans_the_path_for_its_best_timing() {
     // Two independent swarms and the default 4 basins instead of the shipped file's many
     // swarms and 8 basins: the test's budget, still planning through `search.starts`.
     t["search"] = serde_json::json!({"starts": 2});
+    // The default refinement, not the shipped file's longer one.
+    t["refine"] = serde_json::json!({"evaluations": 3000});
     t["resolution"] = serde_json::json!({"check_samples": 401});
     let task = dir.path().join("t.json");
     std::fs::write(&task, t.to_string()).unwrap();
