@@ -511,6 +511,32 @@ pub(crate) mod tests {
         0.47426981873543017,
     ];
 
+    /// [`TIME_PLAN`]'s path on a varied-orientation task (`t_f` 20 s) with both free
+    /// points twisted by `amp` rad in ψ: past some twist the platform crosses the
+    /// singularity surface.
+    pub(crate) fn twist(amp: f64) -> Vec<f64> {
+        let t = &TIME_PLAN;
+        vec![
+            t[0], t[1], t[2], amp, 0.0, 0.0, t[3], t[4], t[5], amp, 0.0, 0.0, 20.0,
+        ]
+    }
+
+    /// The twist amplitudes `(lo, hi)` that bracket where `reached` starts to hold, after
+    /// `steps` bisections of `[0, 3]` rad (the construction asserts that 3 rad reaches it
+    /// and 0 does not).
+    pub(crate) fn bisect_twist(reached: impl Fn(f64) -> bool, steps: usize) -> (f64, f64) {
+        let (mut lo, mut hi) = (0.0, 3.0);
+        assert!(
+            reached(hi) && !reached(lo),
+            "construction: a twist of 3 rad must reach it, and no twist must not"
+        );
+        for _ in 0..steps {
+            let mid = 0.5 * (lo + hi);
+            if reached(mid) { hi = mid } else { lo = mid }
+        }
+        (lo, hi)
+    }
+
     #[test]
     fn a_limit_broken_only_between_nodes_is_caught_and_then_seen_by_the_added_points() {
         // A fast (4 s) run of a real plan's path: its force peaks between two nodes.
@@ -569,24 +595,9 @@ pub(crate) mod tests {
         // platform crosses the singularity surface. Bisect the excursion so the path
         // just crosses and returns (a short stretch with the other sign).
         let p = problem(r#", "orientation": "varied""#);
-        let crossing = |amp: f64| {
-            let t = &TIME_PLAN;
-            vec![
-                t[0], t[1], t[2], amp, 0.0, 0.0, t[3], t[4], t[5], amp, 0.0, 0.0, 20.0,
-            ]
-        };
-        let crosses = |amp: f64| refine_det(&p, &crossing(amp), 20_001).min_signed_det < 0.0;
-        let (mut lo, mut hi) = (0.0, 3.0);
-        assert!(
-            crosses(hi),
-            "construction: a twist of 3 rad must cross a singularity"
-        );
-        assert!(!crosses(lo));
-        for _ in 0..30 {
-            let mid = 0.5 * (lo + hi);
-            if crosses(mid) { hi = mid } else { lo = mid }
-        }
-        let d = crossing(hi);
+        let crosses = |amp: f64| refine_det(&p, &twist(amp), 20_001).min_signed_det < 0.0;
+        let (_, hi) = bisect_twist(crosses, 30);
+        let d = twist(hi);
         // Between the 41 samples of a coarse check the crossing is invisible...
         let (rows, failed) = crate::sample(&p, &d, 41);
         let coarse = crate::check(&p, &rows, failed);
@@ -612,12 +623,6 @@ pub(crate) mod tests {
     #[test]
     fn a_constraint_point_where_det_touches_zero_is_priced() {
         let p = problem(r#", "orientation": "varied""#);
-        let twist = |amp: f64| {
-            let t = &TIME_PLAN;
-            vec![
-                t[0], t[1], t[2], amp, 0.0, 0.0, t[3], t[4], t[5], amp, 0.0, 0.0, 20.0,
-            ]
-        };
         let lowest = |amp: f64| refine_det(&p, &twist(amp), 20_001);
         // Half the threshold: close enough to count as touching, far enough from 0 for
         // the inverse dynamics at the point to succeed (at `det` ≈ 0 they fail, and a
@@ -626,12 +631,8 @@ pub(crate) mod tests {
             let r = lowest(amp);
             r.min_signed_det < 0.5 * r.threshold
         };
-        let (mut lo, mut hi) = (0.0, 3.0);
-        assert!(below_half(hi) && lowest(lo).ok, "construction");
-        for _ in 0..40 {
-            let mid = 0.5 * (lo + hi);
-            if below_half(mid) { hi = mid } else { lo = mid }
-        }
+        assert!(lowest(0.0).ok, "construction: no twist keeps clear");
+        let (_, hi) = bisect_twist(below_half, 40);
         let d = twist(hi);
         let r = lowest(hi);
         assert!(

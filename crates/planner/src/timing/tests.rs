@@ -315,23 +315,10 @@ fn a_path_that_crosses_det_zero_and_back_between_the_grid_points_is_priced_as_a_
     let extra =
         r#", "orientation": "varied", "cost": "time", "timing": {"time-optimal": {"grid": 40}}"#;
     let p = crate::constraints::tests::problem_on("chapter.json", extra);
-    let twist = |amp: f64| {
-        let t = &crate::constraints::tests::TIME_PLAN;
-        vec![
-            t[0], t[1], t[2], amp, 0.0, 0.0, t[3], t[4], t[5], amp, 0.0, 0.0, 20.0,
-        ]
-    };
+    use crate::constraints::tests::{bisect_twist, twist};
     let crosses =
         |amp: f64| crate::constraints::refine_det(&p, &twist(amp), 20_001).min_signed_det < 0.0;
-    let (mut lo, mut hi) = (0.0, 3.0);
-    assert!(
-        crosses(hi) && !crosses(lo),
-        "construction: 3 rad crosses, 0 does not"
-    );
-    for _ in 0..30 {
-        let mid = 0.5 * (lo + hi);
-        if crosses(mid) { hi = mid } else { lo = mid }
-    }
+    let (lo, hi) = bisect_twist(crosses, 30);
     let e = p.evaluate(&twist(hi));
     assert_eq!(
         (e.violations.det_sign_flips, e.violations.singular_nodes),
