@@ -427,8 +427,10 @@ pub(crate) fn det_signed_at(
     p: &mut [f64],
 ) -> f64 {
     path.position(s, p).expect("s in [0, 1]");
-    let zero = vec![0.0; problem.dim()];
-    let (x, _, _) = problem.task_state(p, &zero, &zero);
+    // On the stack: this runs inside the evaluation's golden-section search.
+    let zeros = [0.0; 6];
+    let zero = &zeros[..problem.dim()];
+    let (x, _, _) = problem.task_state(p, zero, zero);
     det_signed(problem, &x, problem.det_sign())
 }
 
