@@ -14,7 +14,6 @@
 //!   minimum of `sign·det` refined by golden-section search between its neighbours, so
 //!   a dip to zero (or a crossing and return) between two samples is found.
 
-use dynamics::nalgebra::Vector6;
 use rayon::prelude::*;
 use spline::RestToRestSpline;
 
@@ -327,14 +326,8 @@ pub struct DetRefined {
 pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
     let spline = problem.spline(decision);
     let dim = problem.dim();
-    let sign = problem.det_sign();
-    let zero = vec![0.0; dim];
     let mut p = vec![0.0; dim];
-    let g = |t: f64| -> f64 {
-        spline.position(t, &mut p).expect("t in range");
-        let (x, _, _) = problem.task_state(&p, &zero, &zero);
-        det_signed(problem, &x, sign)
-    };
+    let g = |t: f64| det_signed_at(problem, &spline, t, &mut p);
     let (t0, tf) = (spline.t0(), spline.tf());
     let n = n.max(3);
     let ts: Vec<f64> = (0..n)
@@ -347,11 +340,7 @@ pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
         .par_iter()
         .map_init(
             || vec![0.0; dim],
-            |p, &t| {
-                spline.position(t, p).expect("t in range");
-                let (x, _, _) = problem.task_state(p, &zero, &zero);
-                det_signed(problem, &x, sign)
-            },
+            |p, &t| det_signed_at(problem, &spline, t, p),
         )
         .collect();
     let threshold = NEAR_ZERO_DET_FRACTION * vals[0].abs().min(vals[n - 1].abs());
@@ -418,27 +407,24 @@ pub(crate) fn refine_minima(
     (best, best_t, minima)
 }
 
-/// `sign·det(Jacob)` at the pose of path parameter `s` of `path` (a spline on `[0, 1]`);
-/// 0 where the kinematics fail.
+/// `sign·det(Jacob)` (the start's sign) at the pose of `spline` at its parameter `u` (a
+/// time, or the path parameter `s` of a spline on `[0, 1]`), `p` the position buffer; 0
+/// where the kinematics fail.
 pub(crate) fn det_signed_at(
     problem: &Problem,
-    path: &RestToRestSpline,
-    s: f64,
+    spline: &RestToRestSpline,
+    u: f64,
     p: &mut [f64],
 ) -> f64 {
-    path.position(s, p).expect("s in [0, 1]");
+    spline.position(u, p).expect("u in the spline's range");
     // On the stack: this runs inside the evaluation's golden-section search.
     let zeros = [0.0; 6];
     let zero = &zeros[..problem.dim()];
     let (x, _, _) = problem.task_state(p, zero, zero);
-    det_signed(problem, &x, problem.det_sign())
-}
-
-fn det_signed(problem: &Problem, x: &Vector6<f64>, sign: f64) -> f64 {
     problem
         .robot()
-        .kinematics(x)
-        .map_or(0.0, |k| sign * k.det())
+        .kinematics(&x)
+        .map_or(0.0, |k| problem.det_sign() * k.det())
 }
 
 /// Add the continuous singularity test to a dense check (a violation if it fails).
