@@ -50,6 +50,35 @@ pub(crate) fn print(text: &str) -> anyhow::Result<()> {
         .map_err(stdout_error)
 }
 
+/// The report's line on `check.time_scaling` (none when the check has none): how much
+/// slower and faster the plan's clock may run within the limits, and, when a clock 1 %
+/// slow or fast would break one, a note that points to `limits.clock_tolerance`.
+pub(crate) fn time_scaling_lines(check: &planner::DenseCheck) -> String {
+    let Some(ts) = &check.time_scaling else {
+        return String::new();
+    };
+    let pct = |k: f64| 100.0 * (k - 1.0);
+    let slower = match ts.max_slowdown {
+        None => String::from("any slower (every pose can be held at rest within f_max)"),
+        Some(k) => format!("{:.2} % slower", pct(k)),
+    };
+    let mut text = format!(
+        "  clock: within the limits up to {slower} and {:.2} % faster",
+        pct(ts.max_speedup)
+    );
+    if let (Some(k), Some(b)) = (ts.max_slowdown, ts.slowdown_bound) {
+        text += &format!(
+            "; holding still at t = {:.2} s takes {:.0} N (leg {})",
+            b.t, b.value, b.leg
+        );
+        if k < 1.01 {
+            text += "\n  NOTE: a clock 1 % slow breaks f_max; \"limits\": {\"clock_tolerance\": 0.01} asks the timing to keep it";
+        }
+    }
+    text.push('\n');
+    text
+}
+
 /// A line on standard error. A failure to write it is ignored: there is nowhere left to
 /// report it, and it must not turn into a panic.
 pub(crate) fn warn(line: &str) {

@@ -146,6 +146,7 @@ fn summary_text(s: &planner::Summary, out: &Path) -> String {
         "  min |det J| = {:.3e} at t = {:.2} s (start {:.3e}); sign changes {}",
         c.min_abs_det.value, c.min_abs_det.t, c.det_start, c.det_sign_changes
     );
+    t += &crate::output::time_scaling_lines(c);
     if let Some(j) = &c.joints {
         let kinds = [
             ("base bend", j.base_bend),

@@ -101,6 +101,7 @@ pub(crate) fn run(
         retimed.rows.len(),
         rate_hz
     );
+    text += &crate::output::time_scaling_lines(&s.check);
     let _ = writeln!(
         text,
         "  {}: wrote {}/trajectory.csv and summary.json",

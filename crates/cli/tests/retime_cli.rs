@@ -250,6 +250,35 @@ fn time_optimal_task_plans_the_path_for_its_best_timing() {
     // check_samples rows at the rate (check_samples − 1)/t_f; the end row may round to a
     // separate row.
     assert!((401..=402).contains(&rows), "{rows}");
+    // How far the clock may be off: in the summary (and on the report, below).
+    let ts = &s["check"]["time_scaling"];
+    assert!(ts["max_speedup"].as_f64().unwrap() >= 1.0, "{ts}");
+    // With a clock tolerance of 1 % the timing keeps the limits on a clock 1 % off, and
+    // the plan is slower.
+    let mut tol = t.clone();
+    tol["limits"]["clock_tolerance"] = 0.01.into();
+    let tol_task = dir.path().join("tol.json");
+    std::fs::write(&tol_task, tol.to_string()).unwrap();
+    let tol_out = dir.path().join("tol-out");
+    let st = stewart()
+        .args(["plan", tol_task.to_str().unwrap(), "--out"])
+        .arg(&tol_out)
+        .output()
+        .unwrap();
+    assert_success(&st);
+    let report = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        report.contains("  clock: within the limits up to"),
+        "{report}"
+    );
+    let s = summary(&tol_out);
+    assert_eq!(s["feasible"], true);
+    let ts = &s["check"]["time_scaling"];
+    assert!(ts["max_speedup"].as_f64().unwrap() >= 1.01, "{ts}");
+    assert!(
+        ts["max_slowdown"].as_f64().is_none_or(|k| k >= 1.01),
+        "{ts}"
+    );
 }
 
 #[test]

@@ -85,6 +85,13 @@ pub struct DenseCheck {
     /// data only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub actuator: Option<crate::ActuatorCheck>,
+    /// How much slower or faster the plan's clock may run, uniformly, with every sample
+    /// within `l̇_max`, `l̈_max` and `f_max` (time_scaling.rs); absent when a sample is
+    /// beyond one of them as planned, or a pose cannot be held at rest (singular). Formed
+    /// by [`check`] only under `limits.clock_tolerance`; a plan's and a re-timing's final
+    /// check always has it (when it exists).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_scaling: Option<crate::TimeScaling>,
 }
 
 fn worst(e: &mut Extreme, value: f64, leg: usize, t: f64, larger: bool) {
@@ -222,6 +229,15 @@ pub fn check(problem: &Problem, rows: &[EvaluatedRow], failed: usize) -> DenseCh
     }
     let (joints, interference) = crate::machine::dense(problem.robot(), rows, &mut violations);
     let actuator = crate::actuation::dense(problem.robot(), rows, &mut violations);
+    // One more inverse dynamics per sample: only where a tolerance asks for it. The
+    // plan's and the re-timing's final checks get it anyway (`time_scaling::fill`); the
+    // many checks of the rounds and the repairs do not need it.
+    let time_scaling = if lim.clock_tolerance > 0.0 {
+        crate::time_scaling::of_problem(problem, rows)
+    } else {
+        None
+    };
+    clock_tolerance_violations(lim.clock_tolerance, time_scaling.as_ref(), &mut violations);
     DenseCheck {
         samples: rows.len() + failed,
         feasible: violations.is_empty(),
@@ -242,6 +258,43 @@ pub fn check(problem: &Problem, rows: &[EvaluatedRow], failed: usize) -> DenseCh
         interference,
         det_refined: None,
         actuator,
+        time_scaling,
+    }
+}
+
+/// `limits.clock_tolerance` δ > 0: the plan must keep its limits on a clock `1 + δ` slower
+/// and `1 + δ` faster (to the check's relative 1e-9).
+fn clock_tolerance_violations(
+    tol: f64,
+    scaling: Option<&crate::TimeScaling>,
+    violations: &mut Vec<String>,
+) {
+    if tol <= 0.0 {
+        return;
+    }
+    let need = (1.0 + tol) * (1.0 - 1e-9);
+    let Some(s) = scaling else {
+        violations.push(format!(
+            "clock_tolerance: not met (a sample is beyond ldot_max, lddot_max or f_max as \
+             planned, or a pose is singular), asked for 1 + {tol}"
+        ));
+        return;
+    };
+    if let (Some(k), Some(b)) = (s.max_slowdown, s.slowdown_bound) {
+        if k < need {
+            violations.push(format!(
+                "clock_tolerance: f_max holds on a clock at most {k:.6} times slower (leg {} \
+                 at t = {:.3} s, where holding still takes {:.1} N), less than 1 + {tol}",
+                b.leg, b.t, b.value
+            ));
+        }
+    }
+    if s.max_speedup < need {
+        violations.push(format!(
+            "clock_tolerance: the limits hold on a clock at most {:.6} times faster, less \
+             than 1 + {tol}",
+            s.max_speedup
+        ));
     }
 }
 

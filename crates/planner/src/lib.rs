@@ -27,6 +27,7 @@ pub mod retime;
 mod rounds;
 mod sanity;
 mod task;
+mod time_scaling;
 mod timing;
 pub mod trajectory;
 mod workspace;
@@ -61,9 +62,11 @@ pub use task::{
     CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
     DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_REFINE_SUBDIVISION,
     DEFAULT_STALL, EnergyDefinition, LengthMeasure, Limits, MAX_ARCHIVE, MAX_BASINS,
-    MAX_CONSTRAINT_ROUNDS, MAX_REFINE_SUBDIVISION, MAX_STARTS, Orientation, PenaltySpec,
-    PenaltyStyle, Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
+    MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_REFINE_SUBDIVISION, MAX_STARTS, Orientation,
+    PenaltySpec, PenaltyStyle, Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec,
+    default_optimizer,
 };
+pub use time_scaling::{ScalingLimits, TimeScaling, time_scaling};
 pub use timing::{SwarmRms, TimeOptimalOptions, TimingSpec};
 pub use workspace::{ANGLE_GRID, POSITION_GRID};
 

@@ -193,15 +193,17 @@ pub(crate) fn plan_from(
     let (rows, check, timing, output_samples) = match crate::timing::final_rows(problem, &best) {
         Some((rows, mut check, timing)) => {
             crate::constraints::apply_det_refinement(problem, &best, &mut check);
+            crate::time_scaling::fill(problem, &rows, &mut check);
             let n = check.samples;
             (rows, check, timing, n)
         }
         None => {
             // The rounds' last dense check is of this decision: not repeated.
-            let (dense_rows, check) = match rounds.checked {
+            let (dense_rows, mut check) = match rounds.checked {
                 Some(c) => c,
                 None => crate::rounds::dense_check(problem, &best),
             };
+            crate::time_scaling::fill(problem, &dense_rows, &mut check);
             let n = problem.task().resolution.output_samples;
             let rows = if n == check.samples {
                 dense_rows // the same instants

@@ -584,6 +584,8 @@ pub(crate) fn retime_with(
         Some(js) => check_intervals(problem, &path, js, INNER_SAMPLES),
         None => check_intervals(problem, &path, &solution, INNER_SAMPLES),
     };
+    let mut check = check;
+    crate::time_scaling::fill(problem, &rows, &mut check);
     Ok(Retimed {
         solution,
         rows,

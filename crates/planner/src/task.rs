@@ -230,6 +230,16 @@ pub struct Limits {
     pub f_max: f64,
     /// Whether `l_min`/`l_max` bound the whole leg or the stroke.
     pub length_applies_to: LengthMeasure,
+    /// `δ`: the plan keeps `l̇_max`, `l̈_max` and `f_max` with its clock run up to this
+    /// fraction slower or faster, uniformly (`check.time_scaling`, time_scaling.rs). 0
+    /// (the default) asks nothing beyond the plan as timed. Kept by the time-optimal
+    /// timing (`retime::push_constraints`); not written when 0.
+    #[serde(skip_serializing_if = "is_zero_f64")]
+    pub clock_tolerance: f64,
+}
+
+fn is_zero_f64(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for Limits {
@@ -241,6 +251,7 @@ impl Default for Limits {
             lddot_max: 1.0,
             f_max: 2500.0,
             length_applies_to: LengthMeasure::Leg,
+            clock_tolerance: 0.0,
         }
     }
 }
@@ -408,6 +419,10 @@ fn is_true(v: &bool) -> bool {
 pub const DEFAULT_BASINS: usize = 4;
 /// Largest accepted `search.basins` (each is a refinement run of its own).
 pub const MAX_BASINS: usize = 64;
+
+/// Largest `limits.clock_tolerance`: a clock twice as slow or fast. Beyond it the
+/// tolerance asks more of a path than an error of the clock (plan a slower task).
+pub const MAX_CLOCK_TOLERANCE: f64 = 1.0;
 /// Largest accepted `search.starts` (each is a swarm with the full budget).
 pub const MAX_STARTS: usize = 64;
 /// Largest accepted `optimizer.archive.capacity`: every evaluation is compared with each

@@ -84,15 +84,31 @@ pub(crate) fn path_point_with_kinematics(
     })
 }
 
-/// Constraints per grid point: `l̈_1..l̈_6`, then `f_1..f_6`.
+/// Constraints per grid point: `l̈_1..l̈_6`, then `f_1..f_6`; under
+/// `limits.clock_tolerance` δ > 0 [`TOLERANCE_CONSTRAINTS`] more follow.
 pub(crate) const CONSTRAINTS_PER_POINT: usize = 12;
+
+/// The constraints a clock tolerance adds per grid point: `f_1..f_6` on a clock `1 + δ`
+/// slower, then `f_1..f_6` and `l̈_1..l̈_6` on one `1 + δ` faster.
+pub(crate) const TOLERANCE_CONSTRAINTS: usize = 18;
 
 /// The name of constraint `k` (for error messages).
 pub(crate) fn constraint_name(k: usize) -> String {
-    if k < 6 {
-        format!("lddot_max of leg {}", k + 1)
-    } else {
-        format!("f_max of leg {}", k - 5)
+    match k {
+        0..6 => format!("lddot_max of leg {}", k + 1),
+        6..12 => format!("f_max of leg {}", k - 5),
+        12..18 => format!(
+            "f_max of leg {} on the slower clock of limits.clock_tolerance",
+            k - 11
+        ),
+        18..24 => format!(
+            "f_max of leg {} on the faster clock of limits.clock_tolerance",
+            k - 17
+        ),
+        _ => format!(
+            "lddot_max of leg {} on the faster clock of limits.clock_tolerance",
+            k - 23
+        ),
     }
 }
 
@@ -129,6 +145,36 @@ pub(crate) fn push_constraints(
             lo: -fm,
             hi: fm,
         });
+    }
+    // Under a clock tolerance δ the same limits hold with the timing run uniformly
+    // slower or faster by 1 + δ: `(s̈, ṡ²)` scaled by `u = (1 + δ)^∓2`, each force
+    // `u·(a s̈ + b ṡ²) + c` (time_scaling.rs), each acceleration `u·(l' s̈ + l'' ṡ²)`, each
+    // rate `√u·l' ṡ`. Slower only lowers the rates and accelerations, and `u` between the
+    // two ends is kept by these, since every constraint is affine in `u`.
+    let tol = lim.clock_tolerance;
+    let mut ld = ld;
+    if tol > 0.0 {
+        let (slow, fast) = ((1.0 + tol).powi(-2), (1.0 + tol).powi(2));
+        let force = |u: f64, i: usize| {
+            let fm = crate::actuation::retime_force_limit(problem.robot(), i, fm, ld);
+            topp::Constraint {
+                a: u * pt.a[i],
+                b: u * pt.b[i],
+                c: pt.at_rest.forces[i],
+                lo: -fm,
+                hi: fm,
+            }
+        };
+        cons.extend((0..6).map(|i| force(slow, i)));
+        cons.extend((0..6).map(|i| force(fast, i)));
+        cons.extend((0..6).map(|i| topp::Constraint {
+            a: fast * pt.dl[i],
+            b: fast * pt.ddl[i],
+            c: 0.0,
+            lo: -ldd,
+            hi: ldd,
+        }));
+        ld /= 1.0 + tol;
     }
     x_max.push(
         (0..6)
@@ -202,7 +248,12 @@ pub(crate) fn timing_problem_with(
     points: &[PathPoint],
     margin: impl Fn(usize) -> f64,
 ) -> Result<topp::Problem, RetimeError> {
-    let mut cons = Vec::with_capacity(points.len() * CONSTRAINTS_PER_POINT);
+    let per_point = if problem.task().limits.clock_tolerance > 0.0 {
+        CONSTRAINTS_PER_POINT + TOLERANCE_CONSTRAINTS
+    } else {
+        CONSTRAINTS_PER_POINT
+    };
+    let mut cons = Vec::with_capacity(points.len() * per_point);
     let mut x_max = Vec::with_capacity(points.len());
     for (j, pt) in points.iter().enumerate() {
         push_constraints(problem, pt, margin(j), &mut cons, &mut x_max);

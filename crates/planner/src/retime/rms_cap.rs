@@ -83,7 +83,9 @@ pub(crate) fn fastest_capped(
     let rating: [f64; 6] = std::array::from_fn(|i| acts[i].continuous_force * (1.0 - margin));
     let q = mean_squares(points, fastest);
     let over: Vec<usize> = (0..6).filter(|&i| q[i] > rating[i] * rating[i]).collect();
-    if over.is_empty() || tp.per_point() != CONSTRAINTS_PER_POINT {
+    // The nominal force constraints are 6..12 of each point; a clock tolerance's follow
+    // them and are kept as they are.
+    if over.is_empty() || tp.per_point() < CONSTRAINTS_PER_POINT {
         return None;
     }
     let n = tp.grid().len();

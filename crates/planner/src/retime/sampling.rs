@@ -64,8 +64,8 @@ pub fn sample_uniform<T: topp::Timing + ?Sized>(
 
 /// Evaluate the timed path at `k` inner points and both ends of interval `i` (the
 /// timing's own state there, [`topp::Timing::state_in`]: for a [`topp::Solution`] the
-/// interval's `s̈` and the exact `ṡ² = x_i + 2 u_i (s − s_i)`); calls `f` with `s` and the
-/// inverse dynamics of each.
+/// interval's `s̈` and the exact `ṡ² = x_i + 2 u_i (s − s_i)`); calls `f` with `s`, the
+/// pose and the inverse dynamics of each.
 fn sub_sample<T: topp::Timing + ?Sized>(
     problem: &Problem,
     path: &RestToRestSpline,
@@ -73,7 +73,7 @@ fn sub_sample<T: topp::Timing + ?Sized>(
     i: usize,
     k: usize,
     buf: &mut [Vec<f64>; 3],
-    mut f: impl FnMut(f64, &InverseDynamics),
+    mut f: impl FnMut(f64, &Vector6<f64>, &InverseDynamics),
 ) {
     let (s0, s1) = (solution.grid()[i], solution.grid()[i + 1]);
     for j in 0..=k + 1 {
@@ -81,7 +81,7 @@ fn sub_sample<T: topp::Timing + ?Sized>(
         let st = solution.state_in(i, s);
         let (p, v, a) = state(problem, path, st, buf);
         if let Ok(id) = problem.robot().inverse_dynamics(&p, &v, &a) {
-            f(s, &id); // a failure is counted by the dense check
+            f(s, &p, &id); // a failure is counted by the dense check
         }
     }
 }
@@ -96,14 +96,34 @@ pub(super) fn interval_ratios<T: topp::Timing + ?Sized>(
     let lim = problem.task().limits;
     let d = problem.dim();
     let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
+    // Under a clock tolerance δ the limits must also hold on clocks 1 + δ slower and
+    // faster (time_scaling.rs): forces `f_s + u·(f − f_s)`, rates `√u·l̇`, accelerations
+    // `u·l̈` at `u = (1 + δ)^∓2`, `f_s` the forces at rest at the pose.
+    let tol = lim.clock_tolerance;
+    let (slow, fast) = ((1.0 + tol).powi(-2), (1.0 + tol).powi(2));
+    let zero = Vector6::zeros();
     (0..solution.grid().len() - 1)
         .map(|i| {
             let mut w: f64 = 0.0;
-            sub_sample(problem, path, solution, i, k, &mut buf, |_, id| {
+            sub_sample(problem, path, solution, i, k, &mut buf, |_, p, id| {
                 w = w
                     .max(id.rates.amax() / lim.ldot_max)
                     .max(id.accelerations.amax() / lim.lddot_max)
                     .max(id.forces.amax() / lim.f_max);
+                if tol > 0.0 {
+                    w = w
+                        .max(fast.sqrt() * id.rates.amax() / lim.ldot_max)
+                        .max(fast * id.accelerations.amax() / lim.lddot_max);
+                    match problem.robot().inverse_dynamics(p, &zero, &zero) {
+                        Ok(rest) => {
+                            for u in [slow, fast] {
+                                let f = rest.forces + (id.forces - rest.forces) * u;
+                                w = w.max(f.amax() / lim.f_max);
+                            }
+                        }
+                        Err(_) => w = f64::INFINITY,
+                    }
+                }
             });
             w
         })
@@ -129,7 +149,7 @@ pub fn check_intervals<T: topp::Timing + ?Sized>(
         lddot_worst_s: 0.0,
     };
     for i in 0..solution.grid().len() - 1 {
-        sub_sample(problem, path, solution, i, k, &mut buf, |s, id| {
+        sub_sample(problem, path, solution, i, k, &mut buf, |s, _, id| {
             out.ldot_ratio = out.ldot_ratio.max(id.rates.amax() / lim.ldot_max);
             out.f_ratio = out.f_ratio.max(id.forces.amax() / lim.f_max);
             let r = id.accelerations.amax() / lim.lddot_max;

@@ -181,6 +181,35 @@ impl Task {
                 ));
             }
         }
+        let tol = l.clock_tolerance;
+        if !(0.0..=MAX_CLOCK_TOLERANCE).contains(&tol) {
+            return Err(invalid(
+                "limits.clock_tolerance",
+                format!("must be in [0, {MAX_CLOCK_TOLERANCE}], got {tol}"),
+            ));
+        }
+        if tol > 0.0 {
+            let kept = match &self.timing {
+                crate::TimingSpec::TimeOptimal(o) => {
+                    if !matches!(self.cost, CostSpec::Time) {
+                        Err("the time cost only (the mixed cost slows its timing down)")
+                    } else if o.smooth.is_some() || o.jerk.is_some() {
+                        Err("the bang-bang timing only, not with `smooth` or `jerk`")
+                    } else {
+                        Ok(())
+                    }
+                }
+                _ => Err(
+                    "the time-optimal timing only (\"timing\": \"time-optimal\"); a uniform-clock plan reports its own in check.time_scaling",
+                ),
+            };
+            if let Err(why) = kept {
+                return Err(invalid(
+                    "limits.clock_tolerance",
+                    format!("is kept by {why}"),
+                ));
+            }
+        }
         if !(l.l_min >= 0.0 && l.l_min < l.l_max) {
             return Err(invalid(
                 "limits.l_min",
