@@ -7,7 +7,7 @@
 //!   the same penalties as at the Simpson nodes, tightened by `resolution.point_margin`
 //!   instead of `node_margin`. They are not integration nodes: the cost is unchanged.
 //!   [`point_penalty`] is what [`Problem::evaluate`] adds for them.
-//! - [`violating_instants`]: from a dense check, the instants of the worst violations
+//! - [`violating_instants_with`]: from a dense check, the instants of the worst violations
 //!   (local maxima per limit and leg), which the rounds of [`crate::rounds`] add as
 //!   constraint points.
 //! - [`refine_det`]: `det(Jacob)` along the path on `check_samples` points, each local
@@ -169,7 +169,7 @@ pub(crate) fn violating_instants(
     violating_instants_with(problem, rows, check, PointLimits::All, to_s)
 }
 
-/// [`violating_instants`] for rows on any clock: `to_s` maps a row's time to the path
+/// `violating_instants` (the tests' shape) for rows on any clock: `to_s` maps a row's time to the path
 /// parameter `s` (the time-optimal option's rows are not on `t = s·t_f`). With
 /// [`PointLimits::Geometric`] only the limits that do not depend on the timing give
 /// instants: a time-optimal timing runs along its rate, acceleration and force limits by

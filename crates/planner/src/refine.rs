@@ -149,17 +149,11 @@ pub struct BasinReport {
     pub evaluations: u64,
 }
 
-/// Refine `starts` (the swarm's best decision vector first, then the other distinct
-/// optima of `search.basins`, basins.rs) each with the CMA-ES and keep the lowest refined
-/// pseudo-cost (ties: the earlier start); `None` when `refine` is off. A refined point
-/// that fails the dense check is dropped for the swarm's best when that passes it. With
-/// one start this is the single refinement of the swarm's best.
+/// [`refine_keeping_alternatives`] without the alternatives: the shape for the tests that
+/// only need the kept point.
 ///
 /// # Errors
-/// [`pso::PsoError::InvalidSetting`] (`"refine"`) if the CMA-ES rejects its settings or
-/// start point, which the task validation and the swarm (whose points lie in the box)
-/// rule out. (The plan uses [`refine_keeping_alternatives`]; this is its shape for the
-/// tests that only need the kept point.)
+/// As [`refine_keeping_alternatives`].
 #[cfg(test)]
 pub(crate) fn refine(
     problem: &Problem,
@@ -168,14 +162,22 @@ pub(crate) fn refine(
     Ok(refine_keeping_alternatives(problem, starts)?.map(|(x, r, _)| (x, r)))
 }
 
-/// [`refine`], also returning the other candidates it had: every basin's refined point
-/// and the swarm's best (`starts[0]`) except the one kept, in the order of their
-/// pseudo-costs (ties: refined points in basin order, then the swarm's best). They are
-/// the fallbacks of a plan whose constraint-point rounds end infeasible (plan.rs,
-/// `basin_fallback`); empty with one basin.
+/// Refine `starts` (the swarm's best decision vector first, then the other distinct
+/// optima of `search.basins`, basins.rs) each with the CMA-ES and keep the lowest refined
+/// pseudo-cost (ties: the earlier start); `None` when `refine` is off. A refined point
+/// that fails the dense check is dropped for the swarm's best when that passes it. With
+/// one start this is the single refinement of the swarm's best.
+///
+/// Also returns the other candidates it had: every basin's refined point and the swarm's
+/// best (`starts[0]`) except the one kept, in the order of their pseudo-costs (ties:
+/// refined points in basin order, then the swarm's best). They are the fallbacks of a
+/// plan whose constraint-point rounds end infeasible (plan.rs, `basin_fallback`); empty
+/// with one basin.
 ///
 /// # Errors
-/// As [`refine`].
+/// [`pso::PsoError::InvalidSetting`] (`"refine"`) if the CMA-ES rejects its settings or
+/// start point, which the task validation and the swarm (whose points lie in the box)
+/// rule out.
 pub(crate) fn refine_keeping_alternatives(
     problem: &Problem,
     starts: &[Vec<f64>],
@@ -196,7 +198,7 @@ pub(crate) type RefinedWithAlternatives = (Vec<f64>, RefineReport, Vec<Vec<f64>>
 /// limit between the nodes, runs the rounds from it (plan.rs `polish_stage`).
 ///
 /// # Errors
-/// As [`refine`].
+/// As [`refine_keeping_alternatives`].
 pub(crate) fn polish(
     problem: &Problem,
     start: &[f64],
@@ -354,7 +356,7 @@ enum Acceptance {
 }
 
 /// The plan's dense check of `x` (the time-optimal one under that timing), as
-/// [`crate::plan`] runs it.
+/// [`crate::plan()`] runs it.
 fn dense_feasible(problem: &Problem, x: &[f64]) -> bool {
     match crate::timing::final_rows(problem, x) {
         Some((_, check, _)) => check.feasible,

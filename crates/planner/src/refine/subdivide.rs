@@ -49,7 +49,7 @@ pub(crate) fn subdivision_points(problem: &Problem) -> Vec<f64> {
 /// [`SubdivisionReport`].
 ///
 /// # Errors
-/// As [`super::refine`].
+/// As [`super::refine_keeping_alternatives`].
 pub(crate) fn refine_subdivided(
     problem: &Problem,
     starts: &[Vec<f64>],
