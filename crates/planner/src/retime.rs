@@ -161,7 +161,7 @@ impl Retimed {
 }
 
 /// Re-time the path of `decision` time-optimally, sample it at `options.rate_hz` and
-/// dense-check it.
+/// dense-check it; the check has its `time_scaling` (time_scaling.rs).
 ///
 /// # Errors
 /// [`RetimeError`]: invalid options, a singular pose on the path, or no timing (naming
@@ -171,7 +171,9 @@ pub fn retime(
     decision: &[f64],
     options: &RetimeOptions,
 ) -> Result<Retimed, RetimeError> {
-    retime_with(problem, decision, options, RmsStage::default())
+    let mut r = retime_with(problem, decision, options, RmsStage::default())?;
+    crate::time_scaling::fill(problem, &r.rows, &mut r.check);
+    Ok(r)
 }
 
 /// How a re-timing meets a binding RMS rating beyond the uniform slow-down and the
@@ -584,8 +586,6 @@ pub(crate) fn retime_with(
         Some(js) => check_intervals(problem, &path, js, INNER_SAMPLES),
         None => check_intervals(problem, &path, &solution, INNER_SAMPLES),
     };
-    let mut check = check;
-    crate::time_scaling::fill(problem, &rows, &mut check);
     Ok(Retimed {
         solution,
         rows,

@@ -93,7 +93,10 @@ pub(crate) fn of_problem(problem: &crate::Problem, rows: &[EvaluatedRow]) -> Opt
 }
 
 /// Give a final dense check its `time_scaling` from the check's own rows, when
-/// [`crate::check()`] did not form it (it does only under a clock tolerance).
+/// [`crate::check()`] did not form it (it does only under a clock tolerance). Called
+/// where a check is final: the plan's (plan.rs) and the public
+/// [`crate::retime::retime`]'s, not by the final timing's own re-timings (the probe for
+/// the rate, the slow-down tries, the mixed cost's candidates), which keep one of theirs.
 pub(crate) fn fill(problem: &crate::Problem, rows: &[EvaluatedRow], check: &mut DenseCheck) {
     if check.time_scaling.is_none() && problem.task().limits.clock_tolerance <= 0.0 {
         check.time_scaling = of_problem(problem, rows);
