@@ -81,6 +81,13 @@ pub fn time_scaling(
     scaling_of(rows, &at_rest, limits)
 }
 
+/// The factors `u = 1/κ²` of the clocks `1 + tol` slower and `1 + tol` faster: what
+/// `limits.clock_tolerance` asks the forces (`f_s + u·(f − f_s)`), the rates (`√u·l̇`) and
+/// the accelerations (`u·l̈`) to keep.
+pub(crate) fn tolerance_clocks(tol: f64) -> [f64; 2] {
+    [(1.0 + tol).powi(-2), (1.0 + tol).powi(2)]
+}
+
 /// [`time_scaling`] with the problem's limits.
 pub(crate) fn of_problem(problem: &crate::Problem, rows: &[EvaluatedRow]) -> Option<TimeScaling> {
     let lim = problem.task().limits;

@@ -154,7 +154,7 @@ pub(crate) fn push_constraints(
     let tol = lim.clock_tolerance;
     let mut ld = ld;
     if tol > 0.0 {
-        let (slow, fast) = ((1.0 + tol).powi(-2), (1.0 + tol).powi(2));
+        let [slow, fast] = crate::time_scaling::tolerance_clocks(tol);
         let force = |u: f64, i: usize| {
             let fm = crate::actuation::retime_force_limit(problem.robot(), i, fm, ld);
             topp::Constraint {

@@ -64,24 +64,35 @@ pub fn sample_uniform<T: topp::Timing + ?Sized>(
 
 /// Evaluate the timed path at `k` inner points and both ends of interval `i` (the
 /// timing's own state there, [`topp::Timing::state_in`]: for a [`topp::Solution`] the
-/// interval's `s̈` and the exact `ṡ² = x_i + 2 u_i (s − s_i)`); calls `f` with `s`, the
-/// pose and the inverse dynamics of each.
+/// interval's `s̈` and the exact `ṡ² = x_i + 2 u_i (s − s_i)`); calls `f` with `s` and the
+/// inverse dynamics of each, and with `with_static` also the forces at rest at its pose
+/// (from the same kinematics and factorisation,
+/// `Robot::inverse_dynamics_and_static_with_kinematics`).
 fn sub_sample<T: topp::Timing + ?Sized>(
     problem: &Problem,
     path: &RestToRestSpline,
     solution: &T,
-    i: usize,
-    k: usize,
+    (i, k): (usize, usize),
+    with_static: bool,
     buf: &mut [Vec<f64>; 3],
-    mut f: impl FnMut(f64, &Vector6<f64>, &InverseDynamics),
+    mut f: impl FnMut(f64, &InverseDynamics, Option<&Vector6<f64>>),
 ) {
     let (s0, s1) = (solution.grid()[i], solution.grid()[i + 1]);
+    let robot = problem.robot();
+    let mut kin = dynamics::Kinematics::default();
     for j in 0..=k + 1 {
         let s = s0 + (s1 - s0) * j as f64 / (k + 1) as f64;
         let st = solution.state_in(i, s);
         let (p, v, a) = state(problem, path, st, buf);
-        if let Ok(id) = problem.robot().inverse_dynamics(&p, &v, &a) {
-            f(s, &p, &id); // a failure is counted by the dense check
+        // A failure is counted by the dense check.
+        if with_static {
+            if let Ok((id, rest)) =
+                robot.inverse_dynamics_and_static_with_kinematics(&p, &v, &a, &mut kin)
+            {
+                f(s, &id, Some(&rest));
+            }
+        } else if let Ok(id) = robot.inverse_dynamics(&p, &v, &a) {
+            f(s, &id, None);
         }
     }
 }
@@ -100,31 +111,27 @@ pub(super) fn interval_ratios<T: topp::Timing + ?Sized>(
     // faster (time_scaling.rs): forces `f_s + u·(f − f_s)`, rates `√u·l̇`, accelerations
     // `u·l̈` at `u = (1 + δ)^∓2`, `f_s` the forces at rest at the pose.
     let tol = lim.clock_tolerance;
-    let (slow, fast) = ((1.0 + tol).powi(-2), (1.0 + tol).powi(2));
-    let zero = Vector6::zeros();
+    let clocks = crate::time_scaling::tolerance_clocks(tol);
     (0..solution.grid().len() - 1)
         .map(|i| {
             let mut w: f64 = 0.0;
-            sub_sample(problem, path, solution, i, k, &mut buf, |_, p, id| {
+            let mut f = |_, id: &InverseDynamics, rest: Option<&Vector6<f64>>| {
                 w = w
                     .max(id.rates.amax() / lim.ldot_max)
                     .max(id.accelerations.amax() / lim.lddot_max)
                     .max(id.forces.amax() / lim.f_max);
-                if tol > 0.0 {
+                if let Some(rest) = rest {
+                    let fast = clocks[1];
                     w = w
                         .max(fast.sqrt() * id.rates.amax() / lim.ldot_max)
                         .max(fast * id.accelerations.amax() / lim.lddot_max);
-                    match problem.robot().inverse_dynamics(p, &zero, &zero) {
-                        Ok(rest) => {
-                            for u in [slow, fast] {
-                                let f = rest.forces + (id.forces - rest.forces) * u;
-                                w = w.max(f.amax() / lim.f_max);
-                            }
-                        }
-                        Err(_) => w = f64::INFINITY,
+                    for u in clocks {
+                        let f = rest + (id.forces - rest) * u;
+                        w = w.max(f.amax() / lim.f_max);
                     }
                 }
-            });
+            };
+            sub_sample(problem, path, solution, (i, k), tol > 0.0, &mut buf, &mut f);
             w
         })
         .collect()
@@ -149,15 +156,23 @@ pub fn check_intervals<T: topp::Timing + ?Sized>(
         lddot_worst_s: 0.0,
     };
     for i in 0..solution.grid().len() - 1 {
-        sub_sample(problem, path, solution, i, k, &mut buf, |s, _, id| {
-            out.ldot_ratio = out.ldot_ratio.max(id.rates.amax() / lim.ldot_max);
-            out.f_ratio = out.f_ratio.max(id.forces.amax() / lim.f_max);
-            let r = id.accelerations.amax() / lim.lddot_max;
-            if r > out.lddot_ratio {
-                out.lddot_ratio = r;
-                out.lddot_worst_s = s;
-            }
-        });
+        sub_sample(
+            problem,
+            path,
+            solution,
+            (i, k),
+            false,
+            &mut buf,
+            |s, id, _| {
+                out.ldot_ratio = out.ldot_ratio.max(id.rates.amax() / lim.ldot_max);
+                out.f_ratio = out.f_ratio.max(id.forces.amax() / lim.f_max);
+                let r = id.accelerations.amax() / lim.lddot_max;
+                if r > out.lddot_ratio {
+                    out.lddot_ratio = r;
+                    out.lddot_worst_s = s;
+                }
+            },
+        );
     }
     out
 }
