@@ -60,11 +60,11 @@ pub use sanity::{
 };
 pub use task::{
     CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
-    DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_REFINE_SUBDIVISION,
-    DEFAULT_STALL, EnergyDefinition, LengthMeasure, Limits, MAX_ARCHIVE, MAX_BASINS,
-    MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_REFINE_SUBDIVISION, MAX_STARTS, Orientation,
-    PenaltySpec, PenaltyStyle, Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec,
-    default_optimizer,
+    DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_POLISH_PASSES,
+    DEFAULT_REFINE_SUBDIVISION, DEFAULT_STALL, EnergyDefinition, LengthMeasure, Limits,
+    MAX_ARCHIVE, MAX_BASINS, MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_POLISH_PASSES,
+    MAX_REFINE_SUBDIVISION, MAX_STARTS, Orientation, PenaltySpec, PenaltyStyle, Resolution,
+    SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
 };
 pub use time_scaling::{ScalingLimits, TimeScaling, time_scaling};
 pub use timing::{SwarmRms, TimeOptimalOptions, TimingSpec};

@@ -391,36 +391,88 @@ fn keep_if_cheaper(
 /// ended feasible: the refinement stops on its budget far from converged, and the rounds'
 /// repair is a short local swarm, so a CMA-ES from the rounds' point on the problem with
 /// the points priced usually goes further. A polished point that passes the dense check
-/// is kept. One that breaks a limit between the nodes is not dropped: the rounds run
-/// again from it (adding its violating instants to the points already priced), and
-/// their result is kept when it ends feasible at a lower pseudo-cost than the unpolished
-/// point. (Measured: with a larger polish budget, `force-varied` seed 1 lost its whole
-/// polish to a dense-check failure; docs/planner.md, "The polish through the rounds".)
-/// `polish_rounds` of the report says whether those rounds ran and were kept.
+/// is kept. One that breaks a limit between the nodes is polished again
+/// (`search.polish_passes` runs in all): its violating instants are added to the
+/// constraint points and the next run starts from it, so the run keeps what it gained
+/// and only has to step back from the limits it broke. The last pass's point that passes
+/// is kept when it is cheaper than the rounds' point. When no pass's point passes, the
+/// rounds run again from the last one (on the problem with every point added) and their
+/// result is kept when it ends feasible at a lower pseudo-cost. (Measured on
+/// `force-varied`: with a larger polish budget seed 1 lost its whole polish to a
+/// dense-check failure, "The polish through the rounds"; with the rounds as the only
+/// repair the median stayed 0.40 % above the reference, with 4 passes 0.07 %, "Polish
+/// passes", docs/planner.md.) `polish` of the report says what the passes did and
+/// `polish_rounds` whether those rounds ran and were kept.
 fn polish_stage(
     mut rounds: crate::rounds::RoundsOutcome,
 ) -> Result<crate::rounds::RoundsOutcome, pso::PsoError> {
     if !rounds.feasible() {
         return Ok(rounds);
     }
-    let Some((x, r)) = crate::refine::polish(&rounds.problem, &rounds.decision)? else {
-        return Ok(rounds);
+    let passes = rounds.problem.task().search.polish_passes.max(1);
+    let mut problem = rounds.problem.clone();
+    let mut from = rounds.decision.clone();
+    let mut report = crate::rounds::PolishReport {
+        passes: 0,
+        points_added: 0,
+        kept: false,
+        evaluations: 0,
     };
-    // The polish never ends above its start; at it, the point is unchanged.
-    if r.cost_after >= r.cost_before {
-        return Ok(rounds);
-    }
-    // The check the rounds use: under the time-optimal timing that of its final timing
-    // (the uniform clock's check would not be the plan's), else the uniform clock's.
-    let (rows, check, _) = crate::timing::rounds_check(&rounds.problem, &x);
-    if check.feasible {
-        rounds.decision = x;
-        rounds.checked = Some((rows, check));
-        return Ok(rounds);
-    }
-    let again = crate::rounds::constraint_rounds(&rounds.problem, x);
+    let last = loop {
+        let Some((x, r)) = crate::refine::polish(&problem, &from)? else {
+            return Ok(rounds);
+        };
+        report.passes += 1;
+        report.evaluations += r.evaluations;
+        // The polish never ends above its start. On the first pass, at it, the point is
+        // the rounds' own; a later pass starts from a point that failed the check.
+        if report.passes == 1 && r.cost_after >= r.cost_before {
+            return Ok(rounds);
+        }
+        // The check the rounds use: under the time-optimal timing that of its final
+        // timing (the uniform clock's check would not be the plan's), else the uniform
+        // clock's.
+        let (rows, check, clock) = crate::timing::rounds_check(&problem, &x);
+        if check.feasible {
+            // The first pass's point is cheaper than its start on the same problem.
+            report.kept =
+                report.passes == 1 || problem.evaluate(&x).pseudo_cost < rounds.final_cost();
+            if report.kept {
+                rounds.report.points = problem.constraint_points().to_vec();
+                rounds.problem = problem;
+                rounds.decision = x;
+                rounds.checked = Some((rows, check));
+            }
+            rounds.report.polish = Some(report);
+            return Ok(rounds);
+        }
+        if report.passes >= passes {
+            break x;
+        }
+        let which = match clock {
+            crate::timing::Clock::Timed(..) => crate::constraints::PointLimits::Geometric,
+            crate::timing::Clock::Uniform(_) => crate::constraints::PointLimits::All,
+        };
+        let new =
+            crate::constraints::violating_instants_with(&problem, &rows, &check, which, |t| {
+                clock.s_at(t)
+            });
+        let mut points = problem.constraint_points().to_vec();
+        let before = points.len();
+        points.extend(new);
+        points.sort_by(f64::total_cmp);
+        points.dedup();
+        if points.len() == before {
+            break x; // nothing the penalties could see: the rounds decide
+        }
+        report.points_added += points.len() - before;
+        problem = problem.with_constraint_points(points, problem.point_margin());
+        from = x;
+    };
+    let again = crate::rounds::constraint_rounds(&problem, last);
     let (mut rounds, repair) = keep_if_cheaper(rounds, again);
     rounds.report.polish_rounds = Some(repair);
+    rounds.report.polish = Some(report);
     Ok(rounds)
 }
 

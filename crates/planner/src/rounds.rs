@@ -72,6 +72,26 @@ pub struct RoundsReport {
     /// above add those rounds to the earlier ones. Absent when not needed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub polish_rounds: Option<CheaperBasin>,
+    /// What the polish's passes did (absent when it did not run or did not move the
+    /// rounds' point).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub polish: Option<PolishReport>,
+}
+
+/// The polish of [`RoundsReport::polish`] (plan.rs `polish_stage`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PolishReport {
+    /// CMA-ES runs (at most `search.polish_passes`): the first from the rounds' point,
+    /// each next one from the last one's point, whose violating instants were added to
+    /// the constraint points.
+    pub passes: usize,
+    /// Constraint points the passes added.
+    pub points_added: usize,
+    /// Whether the last pass's point passed the dense check, was cheaper than the rounds'
+    /// point and became the plan.
+    pub kept: bool,
+    /// Objective evaluations of all passes.
+    pub evaluations: u64,
 }
 
 /// The extra rounds of [`RoundsReport::cheaper_basin`] (from a cheaper refined basin) and
@@ -110,6 +130,7 @@ impl RoundsReport {
             basin_fallback: None,
             cheaper_basin: None,
             polish_rounds: None,
+            polish: None,
         }
     }
 
@@ -133,6 +154,7 @@ impl RoundsReport {
         keep(&mut self.basin_fallback, &earlier.basin_fallback);
         keep(&mut self.cheaper_basin, &earlier.cheaper_basin);
         keep(&mut self.polish_rounds, &earlier.polish_rounds);
+        keep(&mut self.polish, &earlier.polish);
     }
 }
 

@@ -134,6 +134,9 @@ pub struct SizeEstimate {
     pub memory_parts: Vec<(&'static str, f64)>,
     /// Inverse-dynamics evaluations of the optimisation and the check.
     pub evaluations: f64,
+    /// The part of `evaluations` the polish after the rounds may spend (`search.polish`
+    /// times `search.polish_passes`, each pass dense-checked).
+    pub polish_evaluations: f64,
 }
 
 impl SizeEstimate {
@@ -163,6 +166,14 @@ impl SizeEstimate {
         let subdivided = refinements * t.resolution.refine_subdivision.saturating_sub(1) as f64;
         let samples = t.resolution.check_samples as f64;
         let output = t.resolution.output_samples as f64;
+        // The polish after the rounds: up to `polish_passes` runs, each dense-checked
+        // (the rounds after the last are counted with the rounds below).
+        let polish_passes = if t.search.polish > 0 {
+            t.search.polish_passes as f64
+        } else {
+            0.0
+        };
+        let polish = polish_passes * (t.search.polish as f64 * nodes + samples);
         Self {
             memory_parts: vec![
                 (
@@ -184,11 +195,13 @@ impl SizeEstimate {
             // then a dense check (and the continuous det test, kinematics only) of its best.
             evaluations: (evaluations + iterations) * nodes
                 + subdivided * nodes
+                + polish
                 + samples
                 + output
                 + t.resolution.constraint_rounds as f64
                     * ((crate::REOPT_PARTICLES * (crate::REOPT_ITERATIONS + 1)) as f64 * nodes
                         + samples),
+            polish_evaluations: polish,
         }
     }
 
@@ -229,6 +242,18 @@ fn sizes(t: &Task) -> Result<(), TaskError> {
                 human_bytes(memory),
                 human_bytes(part),
                 human_bytes(MEMORY_LIMIT_BYTES)
+            ),
+        ));
+    }
+    if e.evaluations > WORK_LIMIT_EVALUATIONS && e.polish_evaluations > 0.5 * e.evaluations {
+        return Err(invalid(
+            "search.polish",
+            format!(
+                "the task asks for about {:.2e} inverse-dynamics evaluations, {:.2e} of them \
+                 for the polish (search.polish × search.polish_passes × Simpson nodes), \
+                 more than the limit of {WORK_LIMIT_EVALUATIONS:.0e} (about three hours on \
+                 one core)",
+                e.evaluations, e.polish_evaluations
             ),
         ));
     }

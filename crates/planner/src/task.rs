@@ -371,11 +371,19 @@ pub struct SearchSpec {
     /// Evaluations of a CMA-ES polish after the constraint-point rounds, when they ended
     /// feasible (on the problem with the points priced, the refinement's settings
     /// otherwise). Its point is kept if it passes the dense check; if it breaks a limit
-    /// between the nodes, the rounds run again from it and their result is kept when
-    /// feasible and cheaper. 0 (default) = off; `force-varied` sets 12000. See
-    /// docs/planner.md, "Polish after the rounds" and "The polish through the rounds".
+    /// between the nodes, it is polished again with its violating instants priced (up to
+    /// `polish_passes` runs), and if no pass passes, the rounds run again from the last
+    /// point and their result is kept when feasible and cheaper. 0 (default) = off;
+    /// `force-varied` sets 12000. See docs/planner.md, "Polish after the rounds", "The
+    /// polish through the rounds" and "Polish passes".
     #[serde(skip_serializing_if = "is_zero")]
     pub polish: u64,
+    /// Runs of the polish, each of `polish` evaluations, at most: a run whose point breaks
+    /// a limit between the nodes is followed by one from that point with its violating
+    /// instants added to the constraint points. 1 = the polish once, then the rounds.
+    /// Default [`DEFAULT_POLISH_PASSES`]; only used when `polish` > 0.
+    #[serde(skip_serializing_if = "is_default_polish_passes")]
+    pub polish_passes: usize,
     /// Extra swarms of the global stage, run only on evaluations the swarm saved by
     /// stopping early on the stagnation rule (never beyond `particles × (1 +
     /// max_iterations)` in all), each from its own seed stream; the best swarm's point is
@@ -417,6 +425,11 @@ fn is_true(v: &bool) -> bool {
 /// to 0.23 % above the reference and `mixed-0.6`'s from 0.40 % to 0.19 %; 2 basins gave
 /// `force-varied`'s gain but only part of the others'.
 pub const DEFAULT_BASINS: usize = 4;
+/// Default `search.polish_passes`. Measured on `force-varied`, seeds 1–10 (docs/planner.md,
+/// "Polish passes"): the median 0.40 % above the reference with 1 pass, 0.07 % with 4.
+pub const DEFAULT_POLISH_PASSES: usize = 4;
+/// Largest accepted `search.polish_passes` (each is a polish of its own).
+pub const MAX_POLISH_PASSES: usize = 64;
 /// Largest accepted `search.basins` (each is a refinement run of its own).
 pub const MAX_BASINS: usize = 64;
 
@@ -441,6 +454,10 @@ fn is_one_usize(v: &usize) -> bool {
     *v == 1
 }
 
+fn is_default_polish_passes(v: &usize) -> bool {
+    *v == DEFAULT_POLISH_PASSES
+}
+
 fn is_default_basins(v: &usize) -> bool {
     *v == DEFAULT_BASINS
 }
@@ -452,6 +469,7 @@ impl Default for SearchSpec {
             position_margin: 0.6,
             angle_margin: 0.5,
             polish: 0,
+            polish_passes: DEFAULT_POLISH_PASSES,
             restarts: 0,
             basins: DEFAULT_BASINS,
             starts: 1,

@@ -240,13 +240,19 @@ fn the_polish_is_off_by_default_and_never_worse() {
 }
 
 /// [`small_problem`] under [`f_max_between_the_nodes`] with a polish of `evaluations`
-/// and up to `rounds` constraint-point rounds.
+/// (one pass) and up to `rounds` constraint-point rounds.
 fn polish_problem(evaluations: u64, rounds: usize) -> Problem {
+    polish_passes_problem(evaluations, 1, rounds)
+}
+
+/// [`polish_problem`] with up to `passes` polish runs.
+fn polish_passes_problem(evaluations: u64, passes: usize, rounds: usize) -> Problem {
     problem_on(
         "chapter-no-spin.json",
         &format!(
             r#", "limits": {{{}}}, "resolution": {{"node_margin": 0.0, "constraint_rounds": {rounds}}},
-               "refine": {{"evaluations": 200}}, "search": {{"polish": {evaluations}}}"#,
+               "refine": {{"evaluations": 200}},
+               "search": {{"polish": {evaluations}, "polish_passes": {passes}}}"#,
             f_max_between_the_nodes()
         ),
     )
@@ -321,4 +327,105 @@ fn a_polished_point_that_passes_the_dense_check_is_kept_without_rounds() {
     );
     let (_, recheck) = dense_check(&p, &out.decision);
     assert!(recheck.feasible && out.checked.is_some_and(|(_, c)| c.feasible));
+}
+
+#[test]
+fn a_polished_point_that_breaks_a_limit_between_the_nodes_is_polished_again_from_it() {
+    // The construction of the test above: one polish from the slow path speeds it up
+    // until `f_max` breaks between the nodes. With more passes the next polish starts
+    // from that point with its violating instants priced.
+    let one = polish_problem(1000, 4);
+    let start = crate::rounds::constraint_rounds(&one, slow_path());
+    let start_cost = one.evaluate(&start.decision).pseudo_cost;
+    let through_rounds = polish_stage(start.clone()).unwrap();
+    let rounds_cost = through_rounds
+        .problem
+        .evaluate(&through_rounds.decision)
+        .pseudo_cost;
+    let one_pass = through_rounds
+        .report
+        .polish
+        .clone()
+        .expect("the polish ran");
+    assert_eq!((one_pass.passes, one_pass.points_added), (1, 0));
+    assert!(!one_pass.kept, "{one_pass:?}");
+
+    let p = polish_passes_problem(1000, 4, 4);
+    let start = RoundsOutcome {
+        problem: p.clone(),
+        ..start
+    };
+    let out = polish_stage(start.clone()).unwrap();
+    let report = out.report.polish.clone().expect("the polish ran");
+    assert!(report.passes >= 2 && report.passes <= 4, "{report:?}");
+    assert!(report.points_added > 0, "{report:?}");
+    assert!(report.kept, "a pass's point passed: {report:?}");
+    assert!(
+        out.report.polish_rounds.is_none(),
+        "no rounds after a pass that passed"
+    );
+    assert!(report.evaluations > 1000, "{report:?}");
+    // The plan's point: within the limits on a fresh dense check, its instants priced,
+    // cheaper than the rounds' point it started from and than the repair by the rounds
+    // alone (measured when the test was written: 2 passes, 6157 against 7215 N·s).
+    let (_, recheck) = dense_check(&p, &out.decision);
+    assert!(recheck.feasible, "{:?}", recheck.violations);
+    assert_eq!(out.report.points, out.problem.constraint_points());
+    assert!(out.report.points.len() >= report.points_added);
+    let cost = out.problem.evaluate(&out.decision).pseudo_cost;
+    assert!(cost < start_cost, "{cost} vs {start_cost}");
+    assert!(cost < rounds_cost, "{cost} vs {rounds_cost}");
+    // Deterministic: the same stage twice gives the same point.
+    let again = polish_stage(start).unwrap();
+    assert_eq!(again.decision, out.decision);
+}
+
+#[test]
+fn the_polish_passes_are_validated_by_name_and_priced_in_the_work_estimate() {
+    let robot = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/robots/chapter-no-spin.json");
+    let task = |search: &str| {
+        let text = format!(
+            r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0],
+                "goal": [0.8, 0.1, 0.4, 0, 0, 0], "search": {{{search}}}}}"#,
+            robot.display()
+        );
+        crate::sanity::parse(&text).and_then(|t| t.validate().map(|()| t))
+    };
+    let default = task(r#""polish": 100"#).unwrap();
+    assert_eq!(default.search.polish_passes, crate::DEFAULT_POLISH_PASSES);
+    assert_eq!(
+        task(r#""polish_passes": 64"#).unwrap().search.polish_passes,
+        64
+    );
+    for bad in ["0", "65"] {
+        match task(&format!(r#""polish_passes": {bad}"#)) {
+            Err(crate::TaskError::Invalid { field, problem }) => {
+                assert_eq!(field, "search.polish_passes");
+                assert!(problem.contains(bad), "{problem}");
+            }
+            other => panic!("{bad}: {other:?}"),
+        }
+    }
+    // Each pass may spend the whole polish budget: the estimate grows with the passes,
+    // and a polish beyond the work limit is refused naming it, not the swarm.
+    let estimate = |search: &str| crate::SizeEstimate::of(&task(search).unwrap(), 1);
+    let (one, four) = (
+        estimate(r#""polish": 1000, "polish_passes": 1"#),
+        estimate(r#""polish": 1000, "polish_passes": 4"#),
+    );
+    assert!(one.polish_evaluations > 1000.0, "{one:?}");
+    assert_eq!(four.polish_evaluations, 4.0 * one.polish_evaluations);
+    assert_eq!(
+        four.evaluations - one.evaluations,
+        3.0 * one.polish_evaluations
+    );
+    assert_eq!(estimate("").polish_evaluations, 0.0);
+    match task(r#""polish": 100000000000"#) {
+        Err(crate::TaskError::Invalid { field, problem }) => {
+            assert_eq!(field, "search.polish");
+            assert!(problem.contains("polish_passes"), "{problem}");
+        }
+        other => panic!("{other:?}"),
+    }
 }

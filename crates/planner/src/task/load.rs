@@ -288,6 +288,11 @@ impl Task {
         }
         count_within("search.basins", s.basins, crate::task::MAX_BASINS)?;
         count_within("search.starts", s.starts, crate::task::MAX_STARTS)?;
+        count_within(
+            "search.polish_passes",
+            s.polish_passes,
+            crate::task::MAX_POLISH_PASSES,
+        )?;
         if let Some(a) = self.optimizer.archive
             && a.capacity > crate::task::MAX_ARCHIVE
         {
