@@ -12,6 +12,13 @@ use crate::trajectory::{EvaluatedRow, TrajectoryRow};
 /// as touching a singularity.
 pub const NEAR_ZERO_DET_FRACTION: f64 = 1e-3;
 
+/// The near-zero threshold of `|det(Jacob)|` for a path whose ends have `det_a` and
+/// `det_b`: [`NEAR_ZERO_DET_FRACTION`] of the smaller magnitude. The one rule of the dense
+/// check, the continuous `det` test and the time-optimal timing's grid test.
+pub(crate) fn near_zero_det_threshold(det_a: f64, det_b: f64) -> f64 {
+    NEAR_ZERO_DET_FRACTION * det_a.abs().min(det_b.abs())
+}
+
 /// A worst value: the value, the leg (1-based) and the time where it occurs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Extreme {
@@ -220,7 +227,7 @@ pub fn check(problem: &Problem, rows: &[EvaluatedRow], failed: usize) -> DenseCh
             "det(Jacob) changes sign {sign_changes} times: the path crosses a singularity"
         ));
     }
-    let near = NEAR_ZERO_DET_FRACTION * det_start.abs().min(det_end.abs());
+    let near = near_zero_det_threshold(det_start, det_end);
     if min_det.value < near {
         violations.push(format!(
             "|det(Jacob)| falls to {:e} at t = {:.3} s, below {NEAR_ZERO_DET_FRACTION} of its smaller end value",

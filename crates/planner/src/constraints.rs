@@ -17,7 +17,7 @@
 use rayon::prelude::*;
 use spline::RestToRestSpline;
 
-use crate::check::{DenseCheck, NEAR_ZERO_DET_FRACTION};
+use crate::check::DenseCheck;
 use crate::problem::{
     LegExtremes, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY, ViolationCounts, penalty,
 };
@@ -310,7 +310,7 @@ pub struct DetRefined {
     pub min_signed_det: f64,
     /// Its instant on the uniform clock `t = s·t_f`, s.
     pub t: f64,
-    /// The threshold: [`NEAR_ZERO_DET_FRACTION`] of the smaller end value.
+    /// The threshold: [`crate::check::NEAR_ZERO_DET_FRACTION`] of the smaller end value.
     pub threshold: f64,
     /// Local minima refined.
     pub minima_refined: usize,
@@ -343,7 +343,7 @@ pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
             |p, &t| det_signed_at(problem, &spline, t, p),
         )
         .collect();
-    let threshold = NEAR_ZERO_DET_FRACTION * vals[0].abs().min(vals[n - 1].abs());
+    let threshold = crate::check::near_zero_det_threshold(vals[0], vals[n - 1]);
     let (best, best_t, minima) = refine_minima(&ts, &vals, g, GOLDEN_ITERATIONS);
     DetRefined {
         min_signed_det: best,

@@ -282,7 +282,7 @@ impl Problem {
             start: pick(&task.start),
             goal: pick(&task.goal),
             det_sign: dets[0].signum(),
-            near_zero_det: crate::check::NEAR_ZERO_DET_FRACTION * dets[0].abs().min(dets[1].abs()),
+            near_zero_det: crate::check::near_zero_det_threshold(dets[0], dets[1]),
             robot,
             task,
             dim,
