@@ -449,14 +449,7 @@ fn polish_stage(
         if report.passes >= passes {
             break x;
         }
-        let which = match clock {
-            crate::timing::Clock::Timed(..) => crate::constraints::PointLimits::Geometric,
-            crate::timing::Clock::Uniform(_) => crate::constraints::PointLimits::All,
-        };
-        let new =
-            crate::constraints::violating_instants_with(&problem, &rows, &check, which, |t| {
-                clock.s_at(t)
-            });
+        let new = crate::rounds::violating_points(&problem, &rows, &check, &clock);
         let mut points = problem.constraint_points().to_vec();
         let before = points.len();
         points.extend(new);

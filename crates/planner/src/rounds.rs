@@ -201,6 +201,22 @@ pub(crate) fn dense_check(problem: &Problem, decision: &[f64]) -> (Vec<Evaluated
     (rows, c)
 }
 
+/// The instants (fractions of the travel time) where a dense check of `clock` found a
+/// limit broken that a constraint point prices: under a timed clock the geometric limits
+/// (its own timing prices the rest), under the uniform clock all of them.
+pub(crate) fn violating_points(
+    problem: &Problem,
+    rows: &[EvaluatedRow],
+    check: &DenseCheck,
+    clock: &crate::timing::Clock,
+) -> Vec<f64> {
+    let which = match clock {
+        crate::timing::Clock::Timed(..) => crate::constraints::PointLimits::Geometric,
+        crate::timing::Clock::Uniform(_) => crate::constraints::PointLimits::All,
+    };
+    crate::constraints::violating_instants_with(problem, rows, check, which, |t| clock.s_at(t))
+}
+
 /// Run the constraint-point rounds from `incumbent` (the optimiser's best).
 pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcome {
     let max_rounds = problem.task().resolution.constraint_rounds;
@@ -216,17 +232,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         if checked.1.feasible {
             break;
         }
-        let which = match clock {
-            crate::timing::Clock::Timed(..) => crate::constraints::PointLimits::Geometric,
-            crate::timing::Clock::Uniform(_) => crate::constraints::PointLimits::All,
-        };
-        let new = crate::constraints::violating_instants_with(
-            &current,
-            &checked.0,
-            &checked.1,
-            which,
-            |t| clock.s_at(t),
-        );
+        let new = violating_points(&current, &checked.0, &checked.1, &clock);
         if new.is_empty() {
             break; // nothing to add that the penalties could see (e.g. singular samples only)
         }
