@@ -402,7 +402,7 @@ pub struct SearchSpec {
     /// (1 + max_iterations)`) from its own seed stream, run one after the other; the
     /// best swarm's point is refined, and every swarm's best is a candidate start of the
     /// multi-basin refinement. 1 (default) = one swarm. For tasks whose seeds end in
-    /// different classes of paths whatever the budget (`force-varied-step` sets 40 swarms of 80 × 87, `time-optimal` 48 of 40 × 22); see
+    /// different classes of paths whatever the budget (`force-varied-step` sets 40 swarms of 80 × 87, `time-optimal` 64 of 40 × 22); see
     /// docs/planner.md, "Independent swarms".
     #[serde(skip_serializing_if = "is_one_usize")]
     pub starts: usize,
