@@ -62,9 +62,9 @@ pub use task::{
     CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
     DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_POLISH_PASSES,
     DEFAULT_REFINE_SUBDIVISION, DEFAULT_STALL, EnergyDefinition, LengthMeasure, Limits,
-    MAX_ARCHIVE, MAX_BASINS, MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_POLISH_PASSES,
-    MAX_REFINE_SUBDIVISION, MAX_STARTS, Orientation, PenaltySpec, PenaltyStyle, Resolution,
-    SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
+    MAX_ARCHIVE, MAX_BASINS, MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_EXTRA_SIGMAS,
+    MAX_POLISH_PASSES, MAX_REFINE_SUBDIVISION, MAX_STARTS, Orientation, PenaltySpec, PenaltyStyle,
+    Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
 };
 pub use time_scaling::{ScalingLimits, TimeScaling, time_scaling};
 pub use timing::{SwarmRms, TimeOptimalOptions, TimingSpec};

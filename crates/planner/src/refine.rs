@@ -14,6 +14,8 @@ use serde::{Deserialize, Serialize};
 use crate::problem::Problem;
 use crate::task::{Task, TaskError, invalid};
 
+#[cfg(test)]
+mod steps_tests;
 mod subdivide;
 pub use subdivide::SubdivisionReport;
 pub(crate) use subdivide::refine_subdivided;
@@ -123,10 +125,11 @@ pub struct RefineReport {
     /// swarm's point was kept (`cost_after = cost_before`).
     pub rejected_infeasible: bool,
     /// Index in [`RefineReport::basins`] of the refined point kept (absent with one
-    /// basin).
+    /// run).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub basin: Option<usize>,
-    /// Every refined basin in order, the swarm's best first (absent with one basin).
+    /// Every refined basin in order, the swarm's best first, each once per initial step
+    /// (`refine.sigma`, then `search.extra_sigmas`) (absent with one run).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub basins: Vec<BasinReport>,
     /// The subdivided refinement (`resolution.refine_subdivision`; refine.rs
@@ -147,6 +150,9 @@ pub struct BasinReport {
     pub cost_after: f64,
     /// Its evaluations.
     pub evaluations: u64,
+    /// Its initial step, a fraction of each box width: `refine.sigma`, or one of
+    /// `search.extra_sigmas` (each basin is refined once per step, in that order).
+    pub sigma: f64,
 }
 
 /// [`refine_keeping_alternatives`] without the alternatives: the shape for the tests that
@@ -163,8 +169,9 @@ pub(crate) fn refine(
 }
 
 /// Refine `starts` (the swarm's best decision vector first, then the other distinct
-/// optima of `search.basins`, basins.rs) each with the CMA-ES and keep the lowest refined
-/// pseudo-cost (ties: the earlier start); `None` when `refine` is off. A refined point
+/// optima of `search.basins`, basins.rs) each with the CMA-ES, once from `refine.sigma`
+/// and once from each of `search.extra_sigmas`, and keep the lowest refined pseudo-cost
+/// (ties: the earlier run); `None` when `refine` is off. A refined point
 /// that fails the dense check is dropped for the swarm's best when that passes it. With
 /// one start this is the single refinement of the swarm's best.
 ///
@@ -172,7 +179,7 @@ pub(crate) fn refine(
 /// best (`starts[0]`) except the one kept, in the order of their pseudo-costs (ties:
 /// refined points in basin order, then the swarm's best). They are the fallbacks of a
 /// plan whose constraint-point rounds end infeasible (plan.rs, `basin_fallback`); empty
-/// with one basin.
+/// with one basin refined at one step.
 ///
 /// # Errors
 /// [`pso::PsoError::InvalidSetting`] (`"refine"`) if the CMA-ES rejects its settings or
@@ -185,7 +192,14 @@ pub(crate) fn refine_keeping_alternatives(
     let RefineSpec::On(settings) = &problem.task().refine else {
         return Ok(None);
     };
-    refine_with(problem, starts, settings.clone(), Acceptance::DenseCheck).map(Some)
+    refine_with(
+        problem,
+        starts,
+        settings.clone(),
+        &problem.task().search.extra_sigmas,
+        Acceptance::DenseCheck,
+    )
+    .map(Some)
 }
 
 /// The kept point, its report and the other candidates ([`refine_keeping_alternatives`]).
@@ -218,18 +232,21 @@ pub(crate) fn polish(
             evaluations,
             ..base
         },
+        &[],
         Acceptance::Lowest,
     )
     .map(|(x, r, _)| Some((x, r)))
 }
 
-/// One CMA-ES run per start (each with the task's seed), the best refined kept, then the
-/// acceptance rule against `starts[0]`; the other candidates as in
-/// [`refine_keeping_alternatives`].
+/// One CMA-ES run per start and initial step (each with the task's seed): `settings`
+/// from each start, then with each of `extra_sigmas` in its place (`search.extra_sigmas`),
+/// in that order. The best refined kept, then the acceptance rule against `starts[0]`;
+/// the other candidates as in [`refine_keeping_alternatives`].
 fn refine_with(
     problem: &Problem,
     starts: &[Vec<f64>],
     settings: cmaes::Settings,
+    extra_sigmas: &[f64],
     accept: Acceptance,
 ) -> Result<RefinedWithAlternatives, pso::PsoError> {
     let clock = Instant::now();
@@ -248,22 +265,35 @@ fn refine_with(
     // Every point kept carries the travel time it is priced at (problem/shortest_time.rs;
     // the identity unless the time is derived from the shape).
     let starts: Vec<Vec<f64>> = starts.iter().map(|s| problem.project(s)).collect();
-    let mut runs = Vec::with_capacity(starts.len());
+    let sigmas: Vec<f64> = std::iter::once(settings.sigma)
+        .chain(extra_sigmas.iter().copied())
+        .collect();
+    let mut runs = Vec::with_capacity(starts.len() * sigmas.len());
+    let mut run_sigmas = Vec::with_capacity(runs.capacity());
     for start in &starts {
-        let mut run = cmaes::Solver::new(&settings, &bounds)
-            .run(start, &cost)
-            .map_err(|e| fail(e.to_string()))?;
-        run.best_position = problem.project(&run.best_position);
-        runs.push(run);
+        for &sigma in &sigmas {
+            let settings = cmaes::Settings {
+                sigma,
+                ..settings.clone()
+            };
+            let mut run = cmaes::Solver::new(&settings, &bounds)
+                .run(start, &cost)
+                .map_err(|e| fail(e.to_string()))?;
+            run.best_position = problem.project(&run.best_position);
+            runs.push(run);
+            run_sigmas.push(sigma);
+        }
     }
     let start = &starts[0];
     let start_cost = runs[0].start_cost;
     let basins: Vec<BasinReport> = if runs.len() > 1 {
         runs.iter()
-            .map(|r| BasinReport {
+            .zip(&run_sigmas)
+            .map(|(r, &sigma)| BasinReport {
                 cost_before: r.start_cost,
                 cost_after: r.best_cost,
                 evaluations: r.evaluations,
+                sigma,
             })
             .collect()
     } else {
@@ -297,8 +327,8 @@ fn refine_with(
     };
     let chosen = passing.unwrap_or(lowest);
     // The candidates not kept, cheapest first (a stable sort: refined points in basin
-    // order, then the swarm's best, among equal costs). Only with several basins: one
-    // basin is the refinement of before, which had no fallback.
+    // order, then the swarm's best, among equal costs). Only with several runs: one
+    // basin at one step is the refinement of before, which had no fallback.
     let alternatives = if runs.len() > 1 {
         let mut others: Vec<(f64, &[f64])> = runs
             .iter()
@@ -369,10 +399,10 @@ fn dense_feasible(problem: &Problem, x: &[f64]) -> bool {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
-    fn task_json(extra: &str) -> String {
+    pub(in crate::refine) fn task_json(extra: &str) -> String {
         let robot = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("../../data/robots/chapter-no-spin.json");
         format!(
@@ -382,7 +412,7 @@ mod tests {
         )
     }
 
-    fn task(extra: &str) -> Result<Task, TaskError> {
+    pub(in crate::refine) fn task(extra: &str) -> Result<Task, TaskError> {
         let t: Task = serde_json::from_str(&task_json(extra)).map_err(TaskError::Parse)?;
         t.validate()?;
         Ok(t)

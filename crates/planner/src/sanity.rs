@@ -158,7 +158,10 @@ impl SizeEstimate {
             evaluations = evaluations.min(m as f64);
         }
         evaluations *= t.search.starts as f64;
-        let refinements = crate::refine::budget(t) * t.search.basins as f64;
+        // Every basin is refined once per step: `refine.sigma` and `search.extra_sigmas`.
+        let refinements = crate::refine::budget(t)
+            * t.search.basins as f64
+            * (1 + t.search.extra_sigmas.len()) as f64;
         evaluations += refinements;
         // The subdivided refinement (when it runs) prices every limit at
         // `refine_subdivision − 1` extra instants per Simpson interval: in node

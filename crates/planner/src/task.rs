@@ -356,7 +356,7 @@ pub const MAX_REFINE_SUBDIVISION: usize = 16;
 pub const DEFAULT_POINT_MARGIN: f64 = 0.005;
 
 /// Search box of the free control points.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SearchSpec {
     /// How the box is made: from the reachable workspace or by widening the box spanned
@@ -398,6 +398,16 @@ pub struct SearchSpec {
     /// "Multi-basin refinement".
     #[serde(skip_serializing_if = "is_default_basins")]
     pub basins: usize,
+    /// Further initial steps of the refinement, each a fraction of every box width as
+    /// `refine.sigma`: every basin is refined again from its start with each step in place
+    /// of `refine.sigma`, on the refinement's full budget each, and the lowest refined
+    /// point of all the runs is kept (the dense-check acceptance over them all). A wider
+    /// step lets a run leave the class of paths its start lies in, a small one polishes
+    /// within it. Empty (default) = `refine.sigma` alone; at most [`MAX_EXTRA_SIGMAS`],
+    /// each in (0, 1]; needs the refinement on. `time-optimal` sets `[0.1]`; see
+    /// docs/planner.md, "A second refinement step".
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub extra_sigmas: Vec<f64>,
     /// Independent swarms of the global stage, each with the full budget (`particles ×
     /// (1 + max_iterations)`) from its own seed stream, run one after the other; the
     /// best swarm's point is refined, and every swarm's best is a candidate start of the
@@ -432,6 +442,9 @@ pub const DEFAULT_POLISH_PASSES: usize = 4;
 pub const MAX_POLISH_PASSES: usize = 64;
 /// Largest accepted `search.basins` (each is a refinement run of its own).
 pub const MAX_BASINS: usize = 64;
+/// Largest accepted length of `search.extra_sigmas` (each multiplies the refinement's
+/// runs).
+pub const MAX_EXTRA_SIGMAS: usize = 8;
 
 /// Largest `limits.clock_tolerance`: a clock twice as slow or fast. Beyond it the
 /// tolerance asks more of a path than an error of the clock (plan a slower task).
@@ -472,6 +485,7 @@ impl Default for SearchSpec {
             polish_passes: DEFAULT_POLISH_PASSES,
             restarts: 0,
             basins: DEFAULT_BASINS,
+            extra_sigmas: Vec::new(),
             starts: 1,
             closed_form_time: true,
         }

@@ -71,6 +71,7 @@ pub(crate) fn refine_subdivided(
         &subdivided,
         starts,
         settings.clone(),
+        &problem.task().search.extra_sigmas,
         Acceptance::DenseCheck,
     )?;
     let summary = SubdivisionReport {

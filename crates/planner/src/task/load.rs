@@ -288,6 +288,30 @@ impl Task {
         }
         count_within("search.basins", s.basins, crate::task::MAX_BASINS)?;
         count_within("search.starts", s.starts, crate::task::MAX_STARTS)?;
+        if s.extra_sigmas.len() > crate::task::MAX_EXTRA_SIGMAS {
+            return Err(invalid(
+                "search.extra_sigmas",
+                format!(
+                    "at most {} steps (each is a refinement of every basin), got {}",
+                    crate::task::MAX_EXTRA_SIGMAS,
+                    s.extra_sigmas.len()
+                ),
+            ));
+        }
+        for (i, &sigma) in s.extra_sigmas.iter().enumerate() {
+            if !(sigma > 0.0 && sigma <= 1.0) {
+                return Err(invalid(
+                    &format!("search.extra_sigmas[{i}]"),
+                    format!("must be in (0, 1] (a fraction of each box width), got {sigma}"),
+                ));
+            }
+        }
+        if !s.extra_sigmas.is_empty() && matches!(self.refine, crate::RefineSpec::Off) {
+            return Err(invalid(
+                "search.extra_sigmas",
+                "steps of the refinement, which is off (\"refine\": false)",
+            ));
+        }
         count_within(
             "search.polish_passes",
             s.polish_passes,
