@@ -169,6 +169,17 @@ pub(crate) fn violating_instants(
     violating_instants_with(problem, rows, check, PointLimits::All, to_s)
 }
 
+/// `points` with `new` instants added: sorted, without duplicates. The one rule by which
+/// the constraint-point rounds, the polish passes and the subdivided refinement grow a
+/// problem's constraint points.
+pub(crate) fn merge_points(points: &[f64], new: impl IntoIterator<Item = f64>) -> Vec<f64> {
+    let mut merged = points.to_vec();
+    merged.extend(new);
+    merged.sort_by(f64::total_cmp);
+    merged.dedup();
+    merged
+}
+
 /// `violating_instants` (the tests' shape) for rows on any clock: `to_s` maps a row's time to the path
 /// parameter `s` (the time-optimal option's rows are not on `t = s·t_f`). With
 /// [`PointLimits::Geometric`] only the limits that do not depend on the timing give

@@ -450,11 +450,8 @@ fn polish_stage(
             break x;
         }
         let new = crate::rounds::violating_points(&problem, &rows, &check, &clock);
-        let mut points = problem.constraint_points().to_vec();
-        let before = points.len();
-        points.extend(new);
-        points.sort_by(f64::total_cmp);
-        points.dedup();
+        let before = problem.constraint_points().len();
+        let points = crate::constraints::merge_points(problem.constraint_points(), new);
         if points.len() == before {
             break x; // nothing the penalties could see: the rounds decide
         }

@@ -268,8 +268,8 @@ fn refine_with(
     let sigmas: Vec<f64> = std::iter::once(settings.sigma)
         .chain(extra_sigmas.iter().copied())
         .collect();
+    // Run `i` is start `i / sigmas.len()` at step `sigmas[i % sigmas.len()]`.
     let mut runs = Vec::with_capacity(starts.len() * sigmas.len());
-    let mut run_sigmas = Vec::with_capacity(runs.capacity());
     for start in &starts {
         for &sigma in &sigmas {
             let settings = cmaes::Settings {
@@ -281,19 +281,18 @@ fn refine_with(
                 .map_err(|e| fail(e.to_string()))?;
             run.best_position = problem.project(&run.best_position);
             runs.push(run);
-            run_sigmas.push(sigma);
         }
     }
     let start = &starts[0];
     let start_cost = runs[0].start_cost;
     let basins: Vec<BasinReport> = if runs.len() > 1 {
         runs.iter()
-            .zip(&run_sigmas)
-            .map(|(r, &sigma)| BasinReport {
+            .enumerate()
+            .map(|(i, r)| BasinReport {
                 cost_before: r.start_cost,
                 cost_after: r.best_cost,
                 evaluations: r.evaluations,
-                sigma,
+                sigma: sigmas[i % sigmas.len()],
             })
             .collect()
     } else {

@@ -236,9 +236,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         if new.is_empty() {
             break; // nothing to add that the penalties could see (e.g. singular samples only)
         }
-        points.extend(new);
-        points.sort_by(f64::total_cmp);
-        points.dedup();
+        points = crate::constraints::merge_points(&points, new);
         // The points' margin doubles each round (capped at MAX_POINT_MARGIN): a peak that
         // reappeared next to a point after the last round is pushed further inside.
         let margin = (problem.task().resolution.point_margin * f64::from(1u32 << round.min(16)))

@@ -35,11 +35,10 @@ pub struct SubdivisionReport {
 pub(crate) fn subdivision_points(problem: &Problem) -> Vec<f64> {
     let sub = problem.task().resolution.refine_subdivision.max(1);
     let n = problem.n_segments() * problem.task().resolution.simpson_intervals * sub;
-    let mut points = problem.constraint_points().to_vec();
-    points.extend((1..n).filter(|i| i % sub != 0).map(|i| i as f64 / n as f64));
-    points.sort_by(f64::total_cmp);
-    points.dedup();
-    points
+    crate::constraints::merge_points(
+        problem.constraint_points(),
+        (1..n).filter(|i| i % sub != 0).map(|i| i as f64 / n as f64),
+    )
 }
 
 /// The refinement again on the subdivided problem, from `starts`, when it applies
