@@ -1,5 +1,7 @@
 //! Criterion benches of the dynamics hot paths on seeded random states of the chapter's
-//! robot (as printed): one inverse-dynamics call, and `M_p`/`D_p`/`G_p` assembly.
+//! robot (as printed): one inverse-dynamics call, the three a time parametrisation needs
+//! at one path point (three calls, and `path_point_dynamics`), and `M_p`/`D_p`/`G_p`
+//! assembly.
 // `criterion_group!` expands to an undocumented `pub fn benches()`.
 #![allow(missing_docs)]
 
@@ -27,6 +29,28 @@ fn bench(c: &mut Criterion) {
             k = (k + 1) % s.len();
             let (x, xd, xdd) = &s[k];
             black_box(robot.inverse_dynamics(black_box(x), black_box(xd), black_box(xdd)))
+        })
+    });
+    // One path point: at rest, at (0, x'), at (x', x''), with (x, xd, xdd) read as
+    // (x, x', x'').
+    let zero = Vector6::zeros();
+    c.bench_function("path point: three inverse_dynamics calls", |b| {
+        b.iter(|| {
+            k = (k + 1) % s.len();
+            let (x, dx, ddx) = &s[k];
+            let x = black_box(x);
+            (
+                black_box(robot.inverse_dynamics(x, &zero, &zero)),
+                black_box(robot.inverse_dynamics(x, &zero, black_box(dx))),
+                black_box(robot.inverse_dynamics(x, black_box(dx), black_box(ddx))),
+            )
+        })
+    });
+    c.bench_function("path point: path_point_dynamics", |b| {
+        b.iter(|| {
+            k = (k + 1) % s.len();
+            let (x, dx, ddx) = &s[k];
+            black_box(robot.path_point_dynamics(black_box(x), black_box(dx), black_box(ddx)))
         })
     });
     c.bench_function("task_space_dynamics (M_p, D_p, G_p)", |b| {

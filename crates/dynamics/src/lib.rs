@@ -31,6 +31,7 @@ mod interference;
 mod joints;
 mod kinematics;
 mod model;
+mod path_point;
 mod robot;
 mod simulate;
 mod validate;
@@ -51,6 +52,7 @@ pub use joints::{
 };
 pub use kinematics::{DEFAULT_SINGULARITY_RCOND, Kinematics, LegGeometry};
 pub use model::{InverseDynamics, TaskSpaceDynamics};
+pub use path_point::PathPointDynamics;
 pub use robot::{
     InertiaSpec, Leg, LegSpec, LegSpin, PlatformSpec, Robot, RobotError, RobotSpec, Segment,
     SegmentSpec, UpperSegmentSpec,

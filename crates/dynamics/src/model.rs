@@ -50,6 +50,18 @@ pub struct InverseDynamics {
     pub pivot_ratio: f64,
 }
 
+/// The sums of one leg walk ([`Robot::leg_walk`]), before the forces are solved for.
+pub(crate) struct LegWalk {
+    /// The platform wrench of the motion, `[force; torque]`.
+    pub(crate) wrench: Vector6<f64>,
+    /// The wrench at rest (zero unless the walk formed it).
+    pub(crate) rest: Vector6<f64>,
+    /// Leg rates `l̇_i`.
+    pub(crate) rates: Vector6<f64>,
+    /// Leg accelerations `l̈_i`.
+    pub(crate) accelerations: Vector6<f64>,
+}
+
 impl InverseDynamics {
     /// Actuator power `fᵀ l̇`, W.
     pub fn power(&self) -> f64 {
@@ -105,7 +117,7 @@ fn solve_forces(
 /// bit for bit what [`solve_forces`] gives for its right-hand side alone (the same
 /// operations in the same order, per column).
 #[inline(always)]
-fn solve_forces_for<const N: usize>(
+pub(crate) fn solve_forces_for<const N: usize>(
     jacobian: &Matrix6<f64>,
     ws: [&Vector6<f64>; N],
     x: &Vector6<f64>,
@@ -270,10 +282,8 @@ impl Robot {
         self.wrenches_from_kinematics::<STATIC>(x, xd, xdd, kin)
     }
 
-    /// The leg walk of the inverse dynamics; with `STATIC` also the wrench at rest,
-    /// formed from the terms that remain at `ẋ = ẍ = 0` in the same expressions (every
-    /// dropped term is an exact zero there, so the sums are the same bits), and both
-    /// wrenches solved with one factorisation.
+    /// The leg walk of the inverse dynamics, then both wrenches solved with one
+    /// factorisation ([`Robot::leg_walk`]).
     #[inline(always)]
     fn wrenches_from_kinematics<const STATIC: bool>(
         &self,
@@ -282,6 +292,41 @@ impl Robot {
         xdd: &Vector6<f64>,
         kin: &Kinematics,
     ) -> Result<(InverseDynamics, Option<Vector6<f64>>), DynamicsError> {
+        let walk = self.leg_walk::<STATIC>(x, xd, xdd, kin)?;
+        let (forces, at_rest, det, rcond) = if STATIC {
+            let ([f, r], det, rcond) =
+                solve_forces_for(&kin.jacobian, [&walk.wrench, &walk.rest], x)?;
+            (f, Some(r), det, rcond)
+        } else {
+            let (f, det, rcond) = solve_forces(&kin.jacobian, &walk.wrench, x)?;
+            (f, None, det, rcond)
+        };
+        Ok((
+            InverseDynamics {
+                forces,
+                lengths: kin.lengths(),
+                rates: walk.rates,
+                accelerations: walk.accelerations,
+                det_jacobian: det,
+                pivot_ratio: rcond,
+            },
+            at_rest,
+        ))
+    }
+
+    /// The leg walk of the inverse dynamics at `(x, ẋ, ẍ)` from the kinematics at `x`:
+    /// the platform wrench `w` of `Jacobᵀ f = w`, the leg rates and accelerations (checked
+    /// finite). With `STATIC` also the wrench at rest, formed from the terms that remain
+    /// at `ẋ = ẍ = 0` in the same expressions (every dropped term is an exact zero there,
+    /// so the sums are the same bits); without it `rest` is zero.
+    #[inline(always)]
+    pub(crate) fn leg_walk<const STATIC: bool>(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        kin: &Kinematics,
+    ) -> Result<LegWalk, DynamicsError> {
         let pm = PlatformMotion::new(x, xd);
         let gdd = Vector3::new(xdd[3], xdd[4], xdd[5]);
         let gd = Vector3::new(xd[3], xd[4], xd[5]);
@@ -346,26 +391,16 @@ impl Robot {
         }
         crate::validate::finite_result(&rates, "leg rates")?;
         crate::validate::finite_result(&accels, "leg accelerations")?;
-        let wrench = stack(&force, &torque);
-        let (forces, at_rest, det, rcond) = if STATIC {
-            let rest = stack(&force_at_rest, &torque_at_rest);
-            let ([f, r], det, rcond) = solve_forces_for(&kin.jacobian, [&wrench, &rest], x)?;
-            (f, Some(r), det, rcond)
-        } else {
-            let (f, det, rcond) = solve_forces(&kin.jacobian, &wrench, x)?;
-            (f, None, det, rcond)
-        };
-        Ok((
-            InverseDynamics {
-                forces,
-                lengths: kin.lengths(),
-                rates,
-                accelerations: accels,
-                det_jacobian: det,
-                pivot_ratio: rcond,
+        Ok(LegWalk {
+            wrench: stack(&force, &torque),
+            rest: if STATIC {
+                stack(&force_at_rest, &torque_at_rest)
+            } else {
+                Vector6::zeros()
             },
-            at_rest,
-        ))
+            rates,
+            accelerations: accels,
+        })
     }
 
     /// The matrices `M_p`, `D_p`, `G_p` of Eq. 12 (Appendix, Eq. A1) at `(x, ẋ)`.

@@ -89,6 +89,46 @@ proptest! {
         }
     }
 
+    /// The three inverse dynamics of a path point from one kinematics and one
+    /// factorisation are `inverse_dynamics` at rest, at `(0, x')` and at `(x', x'')`, bit
+    /// for bit, and they fail exactly when one of those does. Path derivatives up to 3
+    /// (m, rad per unit of the path parameter) reach the speeds of a fast plan; the pose
+    /// range takes some draws past the singularity and the leg-frame limits.
+    #[test]
+    fn path_point_dynamics_is_three_inverse_dynamics_bit_for_bit(
+        d in prop::array::uniform6(-0.6..0.6f64),
+        v in prop::array::uniform6(-3.0..3.0f64),
+        a in prop::array::uniform6(-3.0..3.0f64),
+    ) {
+        let x = x0() + Vector6::from(d);
+        let (dx, ddx, zero) = (Vector6::from(v), Vector6::from(a), Vector6::zeros());
+        let bits = |f: &Vector6<f64>| f.map(f64::to_bits);
+        for robot in [shipped("chapter.json"), shipped("hexapod.json"), mixed_capsules()] {
+            let mut kin = Kinematics::default();
+            let fast = robot.path_point_dynamics_with_kinematics(&x, &dx, &ddx, &mut kin);
+            let rest = robot.inverse_dynamics(&x, &zero, &zero);
+            let accelerating = robot.inverse_dynamics(&x, &zero, &dx);
+            let moving = robot.inverse_dynamics(&x, &dx, &ddx);
+            match (fast, rest, accelerating, moving) {
+                (Ok(p), Ok(r), Ok(acc), Ok(m)) => {
+                    prop_assert_eq!(p.at_rest, r);
+                    prop_assert_eq!(bits(&p.at_rest.forces), bits(&r.forces));
+                    prop_assert_eq!(bits(&p.accelerating), bits(&acc.forces));
+                    prop_assert_eq!(p.moving, m);
+                    prop_assert_eq!(bits(&p.moving.forces), bits(&m.forces));
+                    prop_assert_eq!(bits(&p.moving.accelerations), bits(&m.accelerations));
+                    prop_assert_eq!(&kin, &robot.kinematics(&x).unwrap());
+                    // The convenience form is the same computation.
+                    prop_assert_eq!(robot.path_point_dynamics(&x, &dx, &ddx), Ok(p));
+                }
+                (fast, r, acc, m) => {
+                    prop_assert!(fast.is_err(), "{fast:?} although {r:?} {acc:?} {m:?}");
+                    prop_assert!(r.is_err() || acc.is_err() || m.is_err());
+                }
+            }
+        }
+    }
+
     /// Below the bound the thresholded clearances are the exact ones, bit for bit; at or
     /// above it they are at least the bound. Bounds are drawn around the exact values
     /// (equal, one ulp either side, a nanometre either side, far) so every decision near
@@ -351,4 +391,46 @@ fn angle_screen_never_passes_an_angle_beyond_its() {
         }
     }
     assert!(passed > 5000, "{passed}");
+}
+
+/// Where one of the three inverse dynamics fails, the path point fails: at a singular
+/// pose (bisected on the sign of `det(Jacob)` where the straight line of the shipped
+/// `time-optimal` task crosses `det = 0`) and with a non-finite path derivative. The
+/// proptest above draws no such points.
+#[test]
+fn path_point_dynamics_fails_where_the_inverse_dynamics_fail() {
+    let robot = shipped("chapter.json");
+    let start = Vector6::new(1.6, 0.2, 0.6, 0.0, 0.0, 0.0);
+    let goal = Vector6::new(0.8, 0.1, 0.4, 0.0, 0.0, 0.0);
+    let at = |t: f64| start + (goal - start) * t;
+    let det = |t: f64| robot.kinematics(&at(t)).unwrap().jacobian.determinant();
+    let ts: Vec<f64> = (0..=100).map(|k| k as f64 / 100.0).collect();
+    let k = ts
+        .windows(2)
+        .position(|w| det(w[0]).signum() != det(w[1]).signum())
+        .expect("the straight line crosses det = 0");
+    let (mut lo, mut hi) = (ts[k], ts[k + 1]);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if det(mid).signum() == det(lo).signum() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let x = at(lo);
+    let (dx, ddx, zero) = (goal - start, Vector6::zeros(), Vector6::zeros());
+    assert!(
+        robot.inverse_dynamics(&x, &zero, &zero).is_err(),
+        "the bisected pose is singular"
+    );
+    assert!(robot.path_point_dynamics(&x, &dx, &ddx).is_err());
+    // A regular pose with a non-finite derivative: only the calls that take it fail.
+    let mut nan = dx;
+    nan[2] = f64::NAN;
+    assert!(robot.inverse_dynamics(&start, &zero, &zero).is_ok());
+    assert!(robot.inverse_dynamics(&start, &nan, &ddx).is_err());
+    assert!(robot.path_point_dynamics(&start, &nan, &ddx).is_err());
+    assert!(robot.path_point_dynamics(&start, &dx, &nan).is_err());
+    assert!(robot.path_point_dynamics(&start, &dx, &ddx).is_ok());
 }

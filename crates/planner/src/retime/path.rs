@@ -68,19 +68,18 @@ pub(crate) fn path_point_with_kinematics(
 ) -> Result<PathPoint, RetimeError> {
     let (x, dx, ddx) = geometry(problem, path, s, buf);
     let robot = problem.robot();
-    let z = Vector6::zeros();
     let fail = |source| RetimeError::Singular { s, source };
-    let rest = robot
-        .inverse_dynamics_with_kinematics(&x, &z, &z, kin)
+    // Bit for bit the three inverse dynamics at rest, at (0, x') and at (x', x''), from
+    // one kinematics and one factorisation (dynamics/src/path_point.rs).
+    let d = robot
+        .path_point_dynamics_with_kinematics(&x, &dx, &ddx, kin)
         .map_err(fail)?;
-    let accel = robot.inverse_dynamics(&x, &z, &dx).map_err(fail)?;
-    let speed = robot.inverse_dynamics(&x, &dx, &ddx).map_err(fail)?;
     Ok(PathPoint {
-        a: accel.forces - rest.forces,
-        b: speed.forces - rest.forces,
-        dl: speed.rates,
-        ddl: speed.accelerations,
-        at_rest: rest,
+        a: d.accelerating - d.at_rest.forces,
+        b: d.moving.forces - d.at_rest.forces,
+        dl: d.moving.rates,
+        ddl: d.moving.accelerations,
+        at_rest: d.at_rest,
     })
 }
 
