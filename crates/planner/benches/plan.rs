@@ -2,7 +2,8 @@
 //! constant orientation, `t_f = 20 s`) with the planner's defaults (80 particles × 174
 //! iterations with the stagnation stop, multi-basin refinement, constraint-point rounds,
 //! dense check), and how its wall time grows with the number of control points and the
-//! Simpson resolution.
+//! Simpson resolution; one evaluation of the default problem, and one of the shipped
+//! time-optimal task.
 //!
 //! ```text
 //! cargo bench -p stewart-planner --bench plan
@@ -41,6 +42,37 @@ fn bench(c: &mut Criterion) {
     let p = problem(8, 8);
     let x = p.straight_line_guess();
     c.bench_function("evaluate_one_decision_8cp_simpson8", |b| {
+        b.iter(|| black_box(p.evaluate(black_box(&x))))
+    });
+    // The shipped time-optimal task (10 control points, the swarm's timing grid of 150
+    // intervals: a path point's three inverse dynamics at each grid point, then TOPP-RA)
+    // at the free control points of its seed-3 plan (`stewart plan
+    // data/tasks/time-optimal.json --seed 3`, summary.json), a feasible path.
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/tasks/time-optimal.json");
+    let task = Task::from_file(&path).expect("shipped task");
+    let robot = dynamics::Robot::from_file(&task.robot).expect("shipped robot");
+    let p = Problem::new(task, robot).expect("valid task");
+    let x = [
+        1.3491509536982953,
+        0.38270793390554136,
+        0.6322439635341426,
+        1.204897755735221,
+        0.32575321562205495,
+        0.6483637730022304,
+        0.9839353253209492,
+        0.2475548597666103,
+        0.7279388728923891,
+        0.8620485433683918,
+        0.22091882369972127,
+        0.48056617721791905,
+        2.129365916134905,
+    ];
+    assert_eq!(
+        p.evaluate(&x).penalty,
+        0.0,
+        "the fixture is a feasible path"
+    );
+    c.bench_function("evaluate_one_decision_time_optimal", |b| {
         b.iter(|| black_box(p.evaluate(black_box(&x))))
     });
 }
