@@ -92,8 +92,9 @@ proptest! {
     /// The three inverse dynamics of a path point from one kinematics and one
     /// factorisation are `inverse_dynamics` at rest, at `(0, x')` and at `(x', x'')`, bit
     /// for bit, and they fail exactly when one of those does. Path derivatives up to 3
-    /// (m, rad per unit of the path parameter) reach the speeds of a fast plan; the pose
-    /// range takes some draws past the singularity and the leg-frame limits.
+    /// (m, rad per unit of the path parameter) reach the speeds of a fast plan. These
+    /// ranges draw no failing point (none in 10 000 scratch draws with poses up to ±1.5),
+    /// so the failures are built by the test after this block.
     #[test]
     fn path_point_dynamics_is_three_inverse_dynamics_bit_for_bit(
         d in prop::array::uniform6(-0.6..0.6f64),

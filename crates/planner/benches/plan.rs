@@ -19,14 +19,21 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner::{Problem, Task};
 
-fn problem(control_points: usize, simpson_intervals: usize) -> Problem {
+/// The problem of the shipped task `data/tasks/NAME.json`, after `edit`.
+fn shipped(name: &str, edit: impl FnOnce(&mut Task)) -> Problem {
     let path =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/tasks/force-constant.json");
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../data/tasks/{name}.json"));
     let mut task = Task::from_file(&path).expect("shipped task");
-    task.control_points = control_points;
-    task.resolution.simpson_intervals = simpson_intervals;
+    edit(&mut task);
     let robot = dynamics::Robot::from_file(&task.robot).expect("shipped robot");
     Problem::new(task, robot).expect("valid task")
+}
+
+fn problem(control_points: usize, simpson_intervals: usize) -> Problem {
+    shipped("force-constant", |task| {
+        task.control_points = control_points;
+        task.resolution.simpson_intervals = simpson_intervals;
+    })
 }
 
 fn bench(c: &mut Criterion) {
@@ -48,10 +55,7 @@ fn bench(c: &mut Criterion) {
     // intervals: a path point's three inverse dynamics at each grid point, then TOPP-RA)
     // at the free control points of its seed-3 plan (`stewart plan
     // data/tasks/time-optimal.json --seed 3`, summary.json), a feasible path.
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/tasks/time-optimal.json");
-    let task = Task::from_file(&path).expect("shipped task");
-    let robot = dynamics::Robot::from_file(&task.robot).expect("shipped robot");
-    let p = Problem::new(task, robot).expect("valid task");
+    let p = shipped("time-optimal", |_| {});
     let x = [
         1.3491509536982953,
         0.38270793390554136,
