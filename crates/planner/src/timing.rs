@@ -380,15 +380,27 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
         return failed(pen.max(SINGULAR_NODE_PENALTY), v);
     }
     // The tightening of the in-swarm node checks applies to the timing's limits too.
-    let solution = retime::timing_problem_with(problem, &grid, &points, |j| margins[j])
+    let timing_problem = retime::timing_problem_with(problem, &grid, &points, |j| margins[j]);
+    let solution = timing_problem
+        .as_ref()
         .ok()
-        .and_then(|tp| Some((topp::solve(&tp, &topp::Options::default()).ok()?, tp)));
-    let Some((sol, tp)) = solution else {
-        // No timing: priced like a force violation by the static excess (graded), and
-        // never below a sign flip's penalty, so a timeable path always wins.
-        v.f_max += 1;
-        let p = penalty(style, w[4], static_excess.max(0.0), lim.f_max, &mut 0);
-        return failed(pen + SIGN_FLIP_NODE_PENALTY + p, v);
+        .map(|tp| topp::solve(tp, &topp::Options::default()));
+    let (sol, tp) = match (solution, timing_problem) {
+        (Some(Ok(sol)), Ok(tp)) => (sol, tp),
+        (_, tp) => {
+            // No timing: priced like a force violation by how far the force limits would
+            // have to be raised for a timing to exist (timing/relaxation.rs), and never
+            // below a sign flip's penalty, so a timeable path always wins. Beyond the
+            // largest factor tried, by that factor and the static excess on top.
+            v.f_max += 1;
+            let factor = tp.ok().as_ref().and_then(relaxation::timeable_force_factor);
+            let excess = match factor {
+                Some(k) => (k - 1.0) * lim.f_max,
+                None => (relaxation::MAX_FORCE_FACTOR - 1.0) * lim.f_max + static_excess.max(0.0),
+            };
+            let p = penalty(style, w[4], excess, lim.f_max, &mut 0);
+            return failed(pen + SIGN_FLIP_NODE_PENALTY + p, v);
+        }
     };
     let (mu, lambda) = match task.cost {
         CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
@@ -526,6 +538,7 @@ fn integrals(sol: &topp::Solution, points: &[PathPoint], kappa: f64) -> (f64, f6
 }
 
 mod final_plan;
+mod relaxation;
 #[cfg(test)]
 use final_plan::mixed_timing;
 pub(crate) use final_plan::{Clock, dense_cost, dense_energy, final_rows, rounds_check};

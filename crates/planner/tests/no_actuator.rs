@@ -46,10 +46,14 @@ fn shipped_robots_without_actuator_data_evaluate_bit_identically_to_before() {
 const WANT: [u64; 4] = [
     0x0d19_ae0d_16b4_5910,
     0xa0af_67fe_b104_a504,
-    0xd655_7605_9d75_ba8a,
+    // Re-recorded when a path with no timing came to be priced by the factor on its
+    // force limits that would give it one (`timing/relaxation.rs`, stop 32): all five
+    // decisions of `time-optimal` cross the singularity and have no timing (was
+    // 0xd655_7605_9d75_ba8a).
+    0xc78e_a0e0_54c2_6f16,
     // Re-recorded when the node margin stopped at the ends' values (issue 9,
     // `Problem::tightened_limits`): the twist's goal has a leg within the 5 % margin of
     // `l_max`, so its end nodes were priced before (was 0x7030_12a8_affc_1abb). The other
-    // three are still the recording from before the actuator model.
+    // two are still the recording from before the actuator model.
     0x0405_8866_84b8_adad,
 ];

@@ -1,0 +1,146 @@
+//! How far a path that has no timing is from one: the smallest factor on its force limits
+//! with which the time-optimal timing exists.
+//!
+//! The penalty of such a path was graded by its largest static force over `f_max`. On
+//! `time-optimal` that grades the wrong way: the best paths pass poses that need 100 kN
+//! and more to hold still (a timing passes them at speed), so the static excess grows
+//! towards them, and a search coming from outside their class is pushed away
+//! (docs/planner.md, "Continuation from a relaxed force limit"). The factor that makes a
+//! timing exist falls to 1 at the class's edge.
+
+/// Largest factor tried on the force limits; a path that is not timeable with it is priced
+/// by it and its static excess.
+pub(crate) const MAX_FORCE_FACTOR: f64 = 1e3;
+
+/// Smallest excess `k − 1` resolved: a path timeable with `1 + MIN_EXCESS` is priced as
+/// needing that much.
+const MIN_EXCESS: f64 = 1e-3;
+
+/// Bisection steps on `ln(k − 1)` in `[ln MIN_EXCESS, ln(MAX_FORCE_FACTOR − 1)]`: `k − 1`
+/// is known to within a factor `(999 / 1e-3)^(1/2^STEPS)`, 5.5 % at 8 steps.
+const STEPS: usize = 8;
+
+/// Whether constraint `k` of a grid point's block is a force limit (see
+/// `retime::push_constraints`: 6 accelerations, 6 forces, then under a clock tolerance
+/// 6 + 6 forces on the slower and faster clocks and 6 accelerations).
+fn is_force(k: usize) -> bool {
+    (6..24).contains(&k)
+}
+
+/// `tp` with every force limit multiplied by `factor`.
+fn relaxed(tp: &topp::Problem, factor: f64) -> Option<topp::Problem> {
+    let n = tp.grid().len();
+    let mut cons = Vec::with_capacity(n * tp.per_point());
+    for i in 0..n {
+        cons.extend(tp.constraints(i).iter().enumerate().map(|(k, c)| {
+            if is_force(k) {
+                topp::Constraint {
+                    lo: c.lo * factor,
+                    hi: c.hi * factor,
+                    ..*c
+                }
+            } else {
+                *c
+            }
+        }));
+    }
+    let x_max = (0..n).map(|i| tp.x_max(i)).collect();
+    topp::Problem::new(tp.grid().to_vec(), cons, x_max).ok()
+}
+
+/// The smallest factor `k ∈ (1, MAX_FORCE_FACTOR]` on the force limits of `tp` (which has
+/// no timing) with which a timing exists, `k − 1` rounded up to the bisection's
+/// resolution (and to at least `MIN_EXCESS`); `None` when there is none up to
+/// `MAX_FORCE_FACTOR`. Every step is one solve of the relaxed problem.
+pub(crate) fn timeable_force_factor(tp: &topp::Problem) -> Option<f64> {
+    let mut solver = topp::Solver::default();
+    let mut timeable = |k: f64| {
+        relaxed(tp, k).is_some_and(|p| solver.solve(&p, &topp::Options::default()).is_ok())
+    };
+    if !timeable(MAX_FORCE_FACTOR) {
+        return None;
+    }
+    let (mut lo, mut hi) = (MIN_EXCESS.ln(), (MAX_FORCE_FACTOR - 1.0).ln());
+    for _ in 0..STEPS {
+        let mid = 0.5 * (lo + hi);
+        if timeable(1.0 + mid.exp()) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(1.0 + hi.exp())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three grid points (the path at rest at both ends) with one force constraint each,
+    /// `|s̈ + c| ≤ 1` in slot 6 of a 12-slot block (the others `|0| ≤ 1`). A factor `k`
+    /// allows `s̈ ∈ [−k − c, k − c]`, so the path can leave rest exactly when `k > c`.
+    fn static_problem(c: f64) -> topp::Problem {
+        let free = topp::Constraint {
+            a: 0.0,
+            b: 0.0,
+            c: 0.0,
+            lo: -1.0,
+            hi: 1.0,
+        };
+        let mut cons = Vec::new();
+        for _ in 0..3 {
+            let mut block = [free; 12];
+            block[6] = topp::Constraint {
+                a: 1.0,
+                b: 0.0,
+                c,
+                lo: -1.0,
+                hi: 1.0,
+            };
+            cons.extend(block);
+        }
+        topp::Problem::new(vec![0.0, 0.5, 1.0], cons, vec![1.0; 3]).unwrap()
+    }
+
+    #[test]
+    fn the_factor_is_the_static_force_over_its_limit_to_the_bisection_s_resolution() {
+        // One bisection step, as a factor on `k − 1`.
+        let resolution = ((MAX_FORCE_FACTOR - 1.0) / MIN_EXCESS).powf(0.5f64.powi(STEPS as i32));
+        for c in [1.01, 1.5, 2.0, 40.0, 900.0] {
+            let tp = static_problem(c);
+            assert!(topp::solve(&tp, &topp::Options::default()).is_err());
+            let k = timeable_force_factor(&tp).unwrap();
+            // Rounded up: at or above the exact factor c, by at most one bisection step
+            // of `k − 1` (1e-12: the rounding of exp and ln).
+            let want = c - 1.0;
+            assert!(
+                k - 1.0 >= want && k - 1.0 <= want * resolution * (1.0 + 1e-12),
+                "c {c}: k {k}"
+            );
+            assert!(
+                relaxed(&tp, k).is_some_and(|p| topp::solve(&p, &topp::Options::default()).is_ok())
+            );
+        }
+        // Beyond the largest factor: none.
+        assert_eq!(
+            timeable_force_factor(&static_problem(2.0 * MAX_FORCE_FACTOR)),
+            None
+        );
+    }
+
+    #[test]
+    fn only_the_force_slots_are_relaxed() {
+        let tp = static_problem(2.0);
+        let r = relaxed(&tp, 3.0).unwrap();
+        for i in 0..3 {
+            for (k, (a, b)) in tp.constraints(i).iter().zip(r.constraints(i)).enumerate() {
+                let f = if (6..12).contains(&k) { 3.0 } else { 1.0 };
+                assert_eq!(
+                    (b.lo, b.hi, b.a, b.b, b.c),
+                    (a.lo * f, a.hi * f, a.a, a.b, a.c),
+                    "slot {k}"
+                );
+            }
+        }
+    }
+}
