@@ -47,7 +47,8 @@ pub use problem::{
     ViolationCounts,
 };
 pub use refine::{
-    BasinReport, DEFAULT_REFINE_EVALUATIONS, RefineReport, RefineSpec, SubdivisionReport,
+    BasinReport, ContinuationSpec, DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA,
+    DEFAULT_REFINE_EVALUATIONS, MAX_F_MAX_FACTOR, RefineReport, RefineSpec, SubdivisionReport,
     default_refine,
 };
 pub use rounds::{

@@ -437,6 +437,15 @@ impl Problem {
         p
     }
 
+    /// The same problem with `limits.f_max` multiplied by `factor` (the first stage of
+    /// `search.continuation`, refine/continuation.rs). The search box, the ends and
+    /// every other limit stay as they are.
+    pub(crate) fn with_f_max_factor(&self, factor: f64) -> Problem {
+        let mut p = self.clone();
+        p.task.limits.f_max *= factor;
+        p
+    }
+
     /// The same problem under the uniform clock (the timing is the only difference).
     pub(crate) fn with_uniform_clock(&self) -> Problem {
         let mut p = self.clone();

@@ -14,9 +14,15 @@ use serde::{Deserialize, Serialize};
 use crate::problem::Problem;
 use crate::task::{Task, TaskError, invalid};
 
+mod continuation;
+#[cfg(test)]
+mod continuation_tests;
 #[cfg(test)]
 mod steps_tests;
 mod subdivide;
+pub use continuation::{
+    ContinuationSpec, DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, MAX_F_MAX_FACTOR,
+};
 pub use subdivide::SubdivisionReport;
 pub(crate) use subdivide::refine_subdivided;
 
@@ -151,8 +157,18 @@ pub struct BasinReport {
     /// Its evaluations.
     pub evaluations: u64,
     /// Its initial step, a fraction of each box width: `refine.sigma`, or one of
-    /// `search.extra_sigmas` (each basin is refined once per step, in that order).
+    /// `search.extra_sigmas` (each basin is refined once per step, in that order), or
+    /// `search.continuation.sigma` for a second-stage run.
     pub sigma: f64,
+    /// Under `search.continuation`, a first-stage run (refined on the relaxed force
+    /// limit): its end point's relaxed pseudo-cost. Its `cost_before` and `cost_after`
+    /// are its start's and end point's pseudo-costs on the task itself.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relaxed_cost: Option<f64>,
+    /// Under `search.continuation`, a second-stage run: the index (in this list) of the
+    /// first-stage run whose end point it started from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub continued_from: Option<usize>,
 }
 
 /// [`refine_keeping_alternatives`] without the alternatives: the shape for the tests that
@@ -197,6 +213,7 @@ pub(crate) fn refine_keeping_alternatives(
         starts,
         settings.clone(),
         &problem.task().search.extra_sigmas,
+        problem.task().search.continuation.as_ref(),
         Acceptance::DenseCheck,
     )
     .map(Some)
@@ -233,6 +250,7 @@ pub(crate) fn polish(
             ..base
         },
         &[],
+        None,
         Acceptance::Lowest,
     )
     .map(|(x, r, _)| Some((x, r)))
@@ -240,13 +258,17 @@ pub(crate) fn polish(
 
 /// One CMA-ES run per start and initial step (each with the task's seed): `settings`
 /// from each start, then with each of `extra_sigmas` in its place (`search.extra_sigmas`),
-/// in that order. The best refined kept, then the acceptance rule against `starts[0]`;
-/// the other candidates as in [`refine_keeping_alternatives`].
+/// in that order. With a `continuation` these runs price the relaxed force limit, their
+/// end points are priced again on `problem`, and the `continuation.runs` lowest relaxed
+/// ones are refined again on `problem` (appended, lowest first). The best refined kept,
+/// then the acceptance rule against `starts[0]`; the other candidates as in
+/// [`refine_keeping_alternatives`].
 fn refine_with(
     problem: &Problem,
     starts: &[Vec<f64>],
     settings: cmaes::Settings,
     extra_sigmas: &[f64],
+    continuation: Option<&ContinuationSpec>,
     accept: Acceptance,
 ) -> Result<RefinedWithAlternatives, pso::PsoError> {
     let clock = Instant::now();
@@ -268,6 +290,10 @@ fn refine_with(
     let sigmas: Vec<f64> = std::iter::once(settings.sigma)
         .chain(extra_sigmas.iter().copied())
         .collect();
+    // The problem the first runs price: the relaxed one under a continuation.
+    let relaxed = continuation.map(|c| problem.with_f_max_factor(c.f_max_factor));
+    let first = relaxed.as_ref().unwrap_or(problem);
+    let first_cost = |x: &[f64]| first.evaluate(x).pseudo_cost;
     // Run `i` is start `i / sigmas.len()` at step `sigmas[i % sigmas.len()]`.
     let mut runs = Vec::with_capacity(starts.len() * sigmas.len());
     for start in &starts {
@@ -277,30 +303,64 @@ fn refine_with(
                 ..settings.clone()
             };
             let mut run = cmaes::Solver::new(&settings, &bounds)
-                .run(start, &cost)
+                .run(start, &first_cost)
                 .map_err(|e| fail(e.to_string()))?;
             run.best_position = problem.project(&run.best_position);
             runs.push(run);
         }
     }
+    let mut basins: Vec<BasinReport> = runs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| BasinReport {
+            cost_before: r.start_cost,
+            cost_after: r.best_cost,
+            evaluations: r.evaluations,
+            sigma: sigmas[i % sigmas.len()],
+            relaxed_cost: None,
+            continued_from: None,
+        })
+        .collect();
+    let mut repricing = 0;
+    if let Some(c) = continuation {
+        let relaxed_costs: Vec<f64> = runs.iter().map(|r| r.best_cost).collect();
+        let start_costs: Vec<f64> = starts.iter().map(|s| cost(s)).collect();
+        for (i, (r, b)) in runs.iter_mut().zip(basins.iter_mut()).enumerate() {
+            r.start_cost = start_costs[i / sigmas.len()];
+            r.best_cost = cost(&r.best_position);
+            b.relaxed_cost = Some(b.cost_after);
+            (b.cost_before, b.cost_after) = (r.start_cost, r.best_cost);
+        }
+        repricing = (starts.len() + runs.len()) as u64;
+        let second = cmaes::Settings {
+            sigma: c.sigma,
+            evaluations: c.evaluations.unwrap_or(settings.evaluations),
+            ..settings.clone()
+        };
+        for i in continuation::lowest(&relaxed_costs, c.runs) {
+            let mut run = cmaes::Solver::new(&second, &bounds)
+                .run(&runs[i].best_position, &cost)
+                .map_err(|e| fail(e.to_string()))?;
+            run.best_position = problem.project(&run.best_position);
+            basins.push(BasinReport {
+                cost_before: run.start_cost,
+                cost_after: run.best_cost,
+                evaluations: run.evaluations,
+                sigma: c.sigma,
+                relaxed_cost: None,
+                continued_from: Some(i),
+            });
+            runs.push(run);
+        }
+    }
+    if runs.len() == 1 {
+        basins.clear();
+    }
     let start = &starts[0];
     let start_cost = runs[0].start_cost;
-    let basins: Vec<BasinReport> = if runs.len() > 1 {
-        runs.iter()
-            .enumerate()
-            .map(|(i, r)| BasinReport {
-                cost_before: r.start_cost,
-                cost_after: r.best_cost,
-                evaluations: r.evaluations,
-                sigma: sigmas[i % sigmas.len()],
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let (evaluations, generations) = runs
-        .iter()
-        .fold((0, 0), |(e, g), r| (e + r.evaluations, g + r.generations));
+    let (evaluations, generations) = runs.iter().fold((repricing, 0), |(e, g), r| {
+        (e + r.evaluations, g + r.generations)
+    });
     // Acceptance: a lower pseudo-cost can come from the room between the nodes the cost
     // sees; never trade a plan that passes the dense check for one that does not. The
     // refined points below the swarm's best are tried from the lowest (ties: the earlier

@@ -159,9 +159,15 @@ impl SizeEstimate {
         }
         evaluations *= t.search.starts as f64;
         // Every basin is refined once per step: `refine.sigma` and `search.extra_sigmas`.
+        // The continuation's second runs follow (their first stage is the runs above).
+        let continued = match (&t.search.continuation, &t.refine) {
+            (Some(c), crate::RefineSpec::On(r)) => c.budget(r.evaluations),
+            _ => 0.0,
+        };
         let refinements = crate::refine::budget(t)
             * t.search.basins as f64
-            * (1 + t.search.extra_sigmas.len()) as f64;
+            * (1 + t.search.extra_sigmas.len()) as f64
+            + continued;
         evaluations += refinements;
         // The subdivided refinement (when it runs) prices every limit at
         // `refine_subdivision − 1` extra instants per Simpson interval: in node

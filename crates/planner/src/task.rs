@@ -408,6 +408,14 @@ pub struct SearchSpec {
     /// docs/planner.md, "A second refinement step".
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub extra_sigmas: Vec<f64>,
+    /// A continuation of the refinement from a relaxed force limit: every basin and step
+    /// refined on the task with `limits.f_max` multiplied by `f_max_factor`, then the
+    /// `runs` lowest of those points refined again on the task itself (`sigma`,
+    /// `evaluations`), and the lowest point of all that passes the dense check kept.
+    /// Absent (default) = off; needs the refinement on. `time-optimal` sets it; see
+    /// docs/planner.md, "Continuation from a relaxed force limit".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub continuation: Option<crate::refine::ContinuationSpec>,
     /// Independent swarms of the global stage, each with the full budget (`particles ×
     /// (1 + max_iterations)`) from its own seed stream, run one after the other; the
     /// best swarm's point is refined, and every swarm's best is a candidate start of the
@@ -486,6 +494,7 @@ impl Default for SearchSpec {
             restarts: 0,
             basins: DEFAULT_BASINS,
             extra_sigmas: Vec::new(),
+            continuation: None,
             starts: 1,
             closed_form_time: true,
         }

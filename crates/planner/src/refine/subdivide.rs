@@ -71,6 +71,7 @@ pub(crate) fn refine_subdivided(
         starts,
         settings.clone(),
         &problem.task().search.extra_sigmas,
+        problem.task().search.continuation.as_ref(),
         Acceptance::DenseCheck,
     )?;
     let summary = SubdivisionReport {

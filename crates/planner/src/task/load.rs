@@ -312,6 +312,9 @@ impl Task {
                 "steps of the refinement, which is off (\"refine\": false)",
             ));
         }
+        if let Some(c) = &s.continuation {
+            c.validate(!matches!(self.refine, crate::RefineSpec::Off))?;
+        }
         count_within(
             "search.polish_passes",
             s.polish_passes,
