@@ -477,6 +477,26 @@ pub(super) mod tests {
         Ok(t)
     }
 
+    /// The problem of [`task`] on its robot.
+    pub(in crate::refine) fn problem(extra: &str) -> Problem {
+        let t = task(extra).unwrap();
+        let robot = dynamics::Robot::from_file(&t.robot).unwrap();
+        Problem::new(t, robot).unwrap()
+    }
+
+    /// Starts inside the box, each the same fraction of the way along every coordinate.
+    pub(in crate::refine) fn starts_at(p: &Problem, fractions: &[f64]) -> Vec<Vec<f64>> {
+        let b = p.bounds();
+        let at = |f: f64| -> Vec<f64> {
+            b.lower()
+                .iter()
+                .zip(b.upper())
+                .map(|(l, u)| l + f * (u - l))
+                .collect()
+        };
+        fractions.iter().map(|&f| at(f)).collect()
+    }
+
     #[test]
     fn option_parses_off_default_and_overrides() {
         assert_eq!(task("").unwrap().refine, RefineSpec::On(default_refine()));

@@ -1,26 +1,12 @@
 //! `search.continuation`: the basins refined on a relaxed force limit, the lowest of them
 //! refined again on the task itself, the lowest of all kept.
 
-use super::tests::task;
+use super::tests::{problem, starts_at, task};
 use super::*;
-
-fn problem(extra: &str) -> Problem {
-    let t = task(extra).unwrap();
-    let robot = dynamics::Robot::from_file(&t.robot).unwrap();
-    Problem::new(t, robot).unwrap()
-}
 
 /// Three starts inside the box.
 fn starts(p: &Problem) -> Vec<Vec<f64>> {
-    let b = p.bounds();
-    let at = |f: f64| -> Vec<f64> {
-        b.lower()
-            .iter()
-            .zip(b.upper())
-            .map(|(l, u)| l + f * (u - l))
-            .collect()
-    };
-    vec![at(0.5), at(0.25), at(0.7)]
+    starts_at(p, &[0.5, 0.25, 0.7])
 }
 
 /// The time cost with `f_max` 1600 N (the ends need 1503 N at rest): the force limit

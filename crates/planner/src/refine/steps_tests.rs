@@ -1,25 +1,11 @@
 //! `search.extra_sigmas`: every basin refined once per initial step, the lowest kept.
 
-use super::tests::task;
+use super::tests::{problem, starts_at, task};
 use super::*;
-
-fn problem(extra: &str) -> Problem {
-    let t = task(extra).unwrap();
-    let robot = dynamics::Robot::from_file(&t.robot).unwrap();
-    Problem::new(t, robot).unwrap()
-}
 
 /// Two starts inside the box: its centre and a point a quarter of the way in.
 fn starts(p: &Problem) -> Vec<Vec<f64>> {
-    let b = p.bounds();
-    let at = |f: f64| -> Vec<f64> {
-        b.lower()
-            .iter()
-            .zip(b.upper())
-            .map(|(l, u)| l + f * (u - l))
-            .collect()
-    };
-    vec![at(0.5), at(0.25)]
+    starts_at(p, &[0.5, 0.25])
 }
 
 #[test]
