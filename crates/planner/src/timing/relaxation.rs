@@ -75,6 +75,8 @@ pub(crate) fn timeable_force_factor(tp: &topp::Problem) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::SIGN_FLIP_NODE_PENALTY;
+    use crate::timing::tests::{problem, time_plan_path};
 
     /// Three grid points (the path at rest at both ends) with one force constraint each,
     /// `|s̈ + c| ≤ 1` in slot 6 of a 12-slot block (the others `|0| ≤ 1`). A factor `k`
@@ -141,6 +143,52 @@ mod tests {
                     "slot {k}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_path_with_no_timing_is_priced_by_the_force_factor_that_would_time_it() {
+        let task = |f_max: f64| {
+            problem(&format!(
+                r#", "cost": "time", "timing": "time-optimal",
+                   "limits": {{"l_min": 0.2, "l_max": 3.0, "ldot_max": 0.8, "lddot_max": 1.0, "f_max": {f_max}}}"#
+            ))
+        };
+        let x = time_plan_path(5.0);
+        // With the chapter's 2500 N the fixture path is timeable and clean, so nothing but
+        // the missing timing is priced below.
+        assert!(task(2500.0).evaluate(&x).violations.is_clean());
+        let mut last = f64::INFINITY;
+        // The start and the goal are held at rest with 1503 N at most (the task's own check
+        // refuses less), and the path needs about 2390 N: limits between have no timing.
+        for f_max in [1600.0, 1900.0, 2200.0] {
+            let p = task(f_max);
+            let e = p.evaluate(&x);
+            assert_eq!(e.violations.f_max, 1, "f_max {f_max}: {:?}", e.violations);
+            assert_eq!(e.cost, 30.0, "a path with no timing costs the time bound");
+            // The evaluation's own grid: 150 equal intervals at the node margin.
+            let path = crate::retime::path_of(&p, &x);
+            let (grid, points) = crate::retime::uniform_points(&p, &path, 150).unwrap();
+            let m = p.task().resolution.node_margin;
+            let tp = crate::retime::timing_problem(&p, &grid, &points, m).unwrap();
+            assert!(topp::solve(&tp, &topp::Options::default()).is_err());
+            let k = timeable_force_factor(&tp).unwrap();
+            assert!(k > 1.0);
+            let w = p.task().penalty.weights[4];
+            let want = SIGN_FLIP_NODE_PENALTY + w * (k - 1.0) * f_max / (0.01 * f_max);
+            // The same operations in another order: a few ulps of 1e8.
+            assert!(
+                (e.penalty - want).abs() <= 1e-12 * want,
+                "f_max {f_max}: {} vs {want}",
+                e.penalty
+            );
+            // A looser limit is closer to a timing, and is priced lower.
+            assert!(
+                e.penalty < last,
+                "f_max {f_max}: {} not below {last}",
+                e.penalty
+            );
+            last = e.penalty;
         }
     }
 }
