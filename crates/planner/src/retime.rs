@@ -609,9 +609,12 @@ const INNER_SAMPLES: usize = 3;
 const MAX_REFINEMENTS: usize = 8;
 
 mod path;
+#[cfg(test)]
+pub(crate) use path::TOLERANCE_CONSTRAINTS;
 pub(crate) use path::{
-    CONSTRAINTS_PER_POINT, PathPoint, constraint_name, geometry, path_of, path_point,
-    path_point_with_kinematics, timing_error, timing_problem, timing_problem_with, uniform_points,
+    CONSTRAINTS_PER_POINT, PathPoint, constraint_name, geometry, is_force_constraint, path_of,
+    path_point, path_point_with_kinematics, timing_error, timing_problem, timing_problem_with,
+    uniform_points,
 };
 mod report;
 mod sampling;

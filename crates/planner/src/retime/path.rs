@@ -91,6 +91,13 @@ pub(crate) const CONSTRAINTS_PER_POINT: usize = 12;
 /// slower, then `f_1..f_6` and `l̈_1..l̈_6` on one `1 + δ` faster.
 pub(crate) const TOLERANCE_CONSTRAINTS: usize = 18;
 
+/// Whether constraint `k` of a grid point's block is a force limit: `f_1..f_6`, and under a
+/// clock tolerance the forces on the slower and the faster clock (the layout of
+/// [`push_constraints`], named by [`constraint_name`]).
+pub(crate) fn is_force_constraint(k: usize) -> bool {
+    (6..24).contains(&k)
+}
+
 /// The name of constraint `k` (for error messages).
 pub(crate) fn constraint_name(k: usize) -> String {
     match k {

@@ -20,20 +20,13 @@ const MIN_EXCESS: f64 = 1e-3;
 /// is known to within a factor `(999 / 1e-3)^(1/2^STEPS)`, 5.5 % at 8 steps.
 const STEPS: usize = 8;
 
-/// Whether constraint `k` of a grid point's block is a force limit (see
-/// `retime::push_constraints`: 6 accelerations, 6 forces, then under a clock tolerance
-/// 6 + 6 forces on the slower and faster clocks and 6 accelerations).
-fn is_force(k: usize) -> bool {
-    (6..24).contains(&k)
-}
-
 /// `tp` with every force limit multiplied by `factor`.
 fn relaxed(tp: &topp::Problem, factor: f64) -> Option<topp::Problem> {
     let n = tp.grid().len();
     let mut cons = Vec::with_capacity(n * tp.per_point());
     for i in 0..n {
         cons.extend(tp.constraints(i).iter().enumerate().map(|(k, c)| {
-            if is_force(k) {
+            if crate::retime::is_force_constraint(k) {
                 topp::Constraint {
                     lo: c.lo * factor,
                     hi: c.hi * factor,
@@ -132,6 +125,11 @@ mod tests {
 
     #[test]
     fn only_the_force_slots_are_relaxed() {
+        // The slots relaxed are the ones the timing's errors name as force limits.
+        for k in 0..crate::retime::CONSTRAINTS_PER_POINT + crate::retime::TOLERANCE_CONSTRAINTS {
+            let named = crate::retime::constraint_name(k).starts_with("f_max");
+            assert_eq!(crate::retime::is_force_constraint(k), named, "slot {k}");
+        }
         let tp = static_problem(2.0);
         let r = relaxed(&tp, 3.0).unwrap();
         for i in 0..3 {
