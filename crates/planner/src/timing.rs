@@ -380,27 +380,22 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
         return failed(pen.max(SINGULAR_NODE_PENALTY), v);
     }
     // The tightening of the in-swarm node checks applies to the timing's limits too.
-    let timing_problem = retime::timing_problem_with(problem, &grid, &points, |j| margins[j]);
-    let solution = timing_problem
+    let tp = retime::timing_problem_with(problem, &grid, &points, |j| margins[j]).ok();
+    let sol = tp
         .as_ref()
-        .ok()
-        .map(|tp| topp::solve(tp, &topp::Options::default()));
-    let (sol, tp) = match (solution, timing_problem) {
-        (Some(Ok(sol)), Ok(tp)) => (sol, tp),
-        (_, tp) => {
-            // No timing: priced like a force violation by how far the force limits would
-            // have to be raised for a timing to exist (timing/relaxation.rs), and never
-            // below a sign flip's penalty, so a timeable path always wins. Beyond the
-            // largest factor tried, by that factor and the static excess on top.
-            v.f_max += 1;
-            let factor = tp.ok().as_ref().and_then(relaxation::timeable_force_factor);
-            let excess = match factor {
-                Some(k) => (k - 1.0) * lim.f_max,
-                None => (relaxation::MAX_FORCE_FACTOR - 1.0) * lim.f_max + static_excess.max(0.0),
-            };
-            let p = penalty(style, w[4], excess, lim.f_max, &mut 0);
-            return failed(pen + SIGN_FLIP_NODE_PENALTY + p, v);
-        }
+        .and_then(|tp| topp::solve(tp, &topp::Options::default()).ok());
+    let (Some(sol), Some(tp)) = (sol, tp.as_ref()) else {
+        // No timing: priced like a force violation by how far the force limits would
+        // have to be raised for a timing to exist (timing/relaxation.rs), and never
+        // below a sign flip's penalty, so a timeable path always wins. Beyond the
+        // largest factor tried, by that factor and the static excess on top.
+        v.f_max += 1;
+        let excess = match tp.as_ref().and_then(relaxation::timeable_force_factor) {
+            Some(k) => (k - 1.0) * lim.f_max,
+            None => (relaxation::MAX_FORCE_FACTOR - 1.0) * lim.f_max + static_excess.max(0.0),
+        };
+        let p = penalty(style, w[4], excess, lim.f_max, &mut 0);
+        return failed(pen + SIGN_FLIP_NODE_PENALTY + p, v);
     };
     let (mu, lambda) = match task.cost {
         CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
@@ -414,7 +409,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
         // The path's RMS-limited time within the force-capped family, where the optimum
         // breaks the rating (the thermal penalty below then sees a timing that meets it).
         _ if o.swarm_rms == SwarmRms::ForceCap => {
-            match retime::fastest_capped(problem.robot(), &tp, &sol, &points, m) {
+            match retime::fastest_capped(problem.robot(), tp, &sol, &points, m) {
                 // A hair slower than the exact slow-down, so that rounding leaves the
                 // RMS at or below the rating rather than 1e-16 above it (a penalty).
                 Some(c) => (c.solution, c.slowdown * (1.0 + 1e-9)),
