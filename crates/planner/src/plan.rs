@@ -29,7 +29,8 @@ pub struct Plan {
     pub output_samples: usize,
     /// Optimiser statistics.
     pub optimizer: OptimizerReport,
-    /// Best pseudo-cost per iteration (iteration 0 = initial swarm).
+    /// Best pseudo-cost per iteration (iteration 0 = initial swarm); under
+    /// `search.continuation.swarm_f_max_factor` priced with the swarms' relaxed `f_max`.
     pub history: Vec<f64>,
     /// All `n + 3` control points of the path.
     pub control_points: Vec<Vec<f64>>,
@@ -69,7 +70,8 @@ pub struct OptimizerReport {
 pub struct StartReport {
     /// The swarm's seed.
     pub seed: u64,
-    /// Its best pseudo-cost (before the refinement).
+    /// Its best pseudo-cost (before the refinement; under
+    /// `search.continuation.swarm_f_max_factor` priced with the swarms' relaxed `f_max`).
     pub best: f64,
     /// Its objective evaluations.
     pub evaluations: u64,
@@ -86,9 +88,11 @@ pub struct Progress {
     pub iteration: usize,
     /// Maximum iterations.
     pub max_iterations: usize,
-    /// Best pseudo-cost so far.
+    /// Best pseudo-cost so far (under `search.continuation.swarm_f_max_factor` priced
+    /// with the swarms' relaxed `f_max`).
     pub best: f64,
-    /// Whether the best path so far has no penalty at the Simpson nodes.
+    /// Whether the best path so far has no penalty at the Simpson nodes (of the task
+    /// itself, also under a relaxed swarm).
     pub feasible: bool,
     /// Evaluations so far.
     pub evaluations: u64,

@@ -56,7 +56,9 @@ pub(super) struct GlobalOutcome {
 /// ending them early; then the local refinement (refine.rs, a small-step CMA-ES) from
 /// the best swarm's best, which is never worse than it, and under `search.basins` > 1
 /// from its other distinct personal bests (and the other swarms' bests) too
-/// (basins.rs), the best refined point kept.
+/// (basins.rs), the best refined point kept. Under
+/// `search.continuation.swarm_f_max_factor` every swarm prices the task with `f_max`
+/// multiplied by it, and its costs (the history, the starts' bests) are relaxed prices.
 pub(super) fn global_stage<B: pso::Observer>(
     problem: &Problem,
     settings: &pso::Settings,
@@ -64,10 +66,21 @@ pub(super) fn global_stage<B: pso::Observer>(
     observer: B,
     stop: &AtomicBool,
 ) -> Result<GlobalOutcome, pso::PsoError> {
+    // Under `search.continuation.swarm_f_max_factor` the swarms price the task with a
+    // relaxed force limit (refine/continuation.rs); their bests are the refinement's
+    // basins, and every point from there on is priced on `problem` itself.
+    let relaxed = problem
+        .task()
+        .search
+        .continuation
+        .as_ref()
+        .and_then(|c| c.swarm_f_max_factor)
+        .map(|k| problem.with_f_max_factor(k));
+    let swarm_problem = relaxed.as_ref().unwrap_or(problem);
     let swarm = pso::Solver::new(settings, problem.bounds())
         .initial_guess(guess.clone())
         .observer(observer)
-        .run(problem)?;
+        .run(swarm_problem)?;
     let restarts = problem.task().search.restarts;
     let report = |seed: u64, r: &pso::PsoResult| StartReport {
         seed,
@@ -103,7 +116,7 @@ pub(super) fn global_stage<B: pso::Observer>(
             again.record_history = false;
             let extra = pso::Solver::new(&again, problem.bounds())
                 .initial_guess(guess.clone())
-                .run(problem)?;
+                .run(swarm_problem)?;
             starts.push(report(again.seed, &extra));
             used += 1 + extra.iterations;
             evaluations += extra.evaluations;
@@ -136,7 +149,7 @@ pub(super) fn global_stage<B: pso::Observer>(
         let extra = pso::Solver::new(&again, problem.bounds())
             .initial_guess(guess.clone())
             .observer(stop_check)
-            .run(problem)?;
+            .run(swarm_problem)?;
         independent.push((again.seed, extra));
     }
     if !independent.is_empty() {

@@ -352,3 +352,52 @@ fn every_independent_swarms_best_is_a_refinement_start_with_or_without_an_archiv
         }
     }
 }
+
+#[test]
+fn relaxed_swarms_are_the_relaxed_task_s_and_the_refinement_prices_the_task_itself() {
+    // The time cost with `f_max` 1600 N (the ends need 1503 N at rest), so the limit binds
+    // the travel time; two 10 × 8 swarms and a 200-evaluation refinement keep it fast.
+    let task = |f_max: f64, swarm_factor: &str| {
+        problem_on(
+            "chapter-no-spin.json",
+            &format!(
+                r#", "cost": "time",
+                   "limits": {{"l_min": 0.2, "l_max": 3.0, "ldot_max": 0.8, "lddot_max": 1.0,
+                               "f_max": {f_max}}},
+                   "optimizer": {{"particles": 10, "max_iterations": 8, "stall": null}},
+                   "refine": {{"evaluations": 200}},
+                   "search": {{"starts": 2,
+                               "continuation": {{"f_max_factor": 1.2{swarm_factor}}}}}"#
+            ),
+        )
+    };
+    let relaxed = task(1600.0, r#", "swarm_f_max_factor": 2.0"#);
+    let r = global_stage_on(&relaxed, 1);
+    // Every swarm is the swarm of the task with `f_max` doubled, bit for bit.
+    let doubled = global_stage_on(&task(3200.0, ""), 1);
+    assert_eq!(r.starts, doubled.starts);
+    assert_eq!(r.swarm.history, doubled.swarm.history);
+    assert_eq!(r.swarm.best_position, doubled.swarm.best_position);
+    // Construction: the relaxed limit changes what the swarms find.
+    let plain = global_stage_on(&task(1600.0, ""), 1);
+    assert_ne!(r.starts, plain.starts, "f_max does not bind the swarms");
+    // From the basins on, the task itself prices: every refinement run starts from its
+    // basin at its price on the task (the first swarm's best is one of the basins), the
+    // best swarm's best is dearer there than its relaxed price, and the kept point
+    // carries the task's price.
+    let rep = r.refine.as_ref().unwrap();
+    let first = relaxed
+        .evaluate(&relaxed.project(&r.swarm.best_position))
+        .pseudo_cost;
+    assert!(rep.basins.iter().any(|b| b.cost_before == first), "{first}");
+    let best_relaxed = r
+        .starts
+        .iter()
+        .map(|s| s.best)
+        .fold(f64::INFINITY, f64::min);
+    assert!(rep.cost_before > best_relaxed, "priced on the task");
+    assert_eq!(rep.cost_after, relaxed.evaluate(&r.refined).pseudo_cost);
+    // The same on 2 threads.
+    let two = global_stage_on(&relaxed, 2);
+    assert_eq!((two.starts, two.refined), (r.starts, r.refined));
+}

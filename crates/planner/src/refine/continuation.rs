@@ -8,7 +8,10 @@
 //! `f_max_factor` the class is wide, and its relaxed optimum lies just beside the
 //! feasible sheet (docs/planner.md, "Continuation from a relaxed force limit"). A short
 //! run on the task itself then only has to step onto it, which the penalty of a path
-//! with no timing guides (`timing/relaxation.rs`).
+//! with no timing guides (`timing/relaxation.rs`). With `swarm_f_max_factor` the swarms
+//! that find the basins price a relaxed limit too (`plan/global.rs`): where the swarms'
+//! bests under the task's limit all lie outside the fast class, no refinement from them
+//! reaches it (docs/planner.md, "Relaxed swarms").
 
 use serde::{Deserialize, Serialize};
 
@@ -43,6 +46,11 @@ pub struct ContinuationSpec {
     /// default [`DEFAULT_CONTINUATION_SIGMA`].
     #[serde(default = "default_sigma")]
     pub sigma: f64,
+    /// Factor on `limits.f_max` for the swarms of the global stage (every swarm:
+    /// `search.starts`, `search.restarts`), whose bests are the basins; absent = the
+    /// swarms price the task itself. In `(1, MAX_F_MAX_FACTOR]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swarm_f_max_factor: Option<f64>,
 }
 
 fn default_runs() -> usize {
@@ -62,12 +70,17 @@ impl ContinuationSpec {
     /// `search.continuation` when the refinement is off).
     pub(crate) fn validate(&self, refine_on: bool) -> Result<(), TaskError> {
         let field = |f: &str| format!("search.continuation.{f}");
-        let k = self.f_max_factor;
-        if !(k > 1.0 && k <= MAX_F_MAX_FACTOR) {
-            return Err(invalid(
-                &field("f_max_factor"),
-                format!("must be in (1, {MAX_F_MAX_FACTOR}] (a factor on limits.f_max), got {k}"),
-            ));
+        let factors = std::iter::once(("f_max_factor", self.f_max_factor))
+            .chain(self.swarm_f_max_factor.map(|k| ("swarm_f_max_factor", k)));
+        for (name, k) in factors {
+            if !(k > 1.0 && k <= MAX_F_MAX_FACTOR) {
+                return Err(invalid(
+                    &field(name),
+                    format!(
+                        "must be in (1, {MAX_F_MAX_FACTOR}] (a factor on limits.f_max), got {k}"
+                    ),
+                ));
+            }
         }
         if !(1..=crate::task::MAX_BASINS).contains(&self.runs) {
             return Err(invalid(

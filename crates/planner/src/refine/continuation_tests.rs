@@ -112,6 +112,14 @@ fn the_continuation_is_validated_by_name_and_priced_in_the_work_estimate() {
             r#"{"f_max_factor": 1.2, "sigma": 1.5}"#,
             "search.continuation.sigma",
         ),
+        (
+            r#"{"f_max_factor": 1.2, "swarm_f_max_factor": 1}"#,
+            "search.continuation.swarm_f_max_factor",
+        ),
+        (
+            r#"{"f_max_factor": 1.2, "swarm_f_max_factor": 10.5}"#,
+            "search.continuation.swarm_f_max_factor",
+        ),
     ] {
         match with(bad) {
             Err(TaskError::Invalid { field: f, .. }) => assert_eq!(f, field, "{bad}"),
@@ -139,11 +147,24 @@ fn the_continuation_is_validated_by_name_and_priced_in_the_work_estimate() {
     let t = with(r#"{"f_max_factor": 1.2}"#).unwrap();
     let c = t.search.continuation.clone().unwrap();
     assert_eq!(
-        (c.runs, c.evaluations, c.sigma),
-        (DEFAULT_CONTINUATION_RUNS, None, DEFAULT_CONTINUATION_SIGMA)
+        (c.runs, c.evaluations, c.sigma, c.swarm_f_max_factor),
+        (
+            DEFAULT_CONTINUATION_RUNS,
+            None,
+            DEFAULT_CONTINUATION_SIGMA,
+            None
+        )
     );
     let json = serde_json::to_value(&t).unwrap();
     assert_eq!(json["search"]["continuation"]["f_max_factor"], 1.2);
+    assert!(
+        json["search"]["continuation"]
+            .get("swarm_f_max_factor")
+            .is_none()
+    );
+    let swarms = with(r#"{"f_max_factor": 1.2, "swarm_f_max_factor": 1.6}"#).unwrap();
+    let json = serde_json::to_value(&swarms).unwrap();
+    assert_eq!(json["search"]["continuation"]["swarm_f_max_factor"], 1.6);
     let plain = task("").unwrap();
     assert!(
         serde_json::to_value(&plain).unwrap()["search"]
