@@ -437,9 +437,9 @@ impl Problem {
         p
     }
 
-    /// The same problem with `limits.f_max` multiplied by `factor` (the first stage of
-    /// `search.continuation`, refine/continuation.rs). The search box, the ends and
-    /// every other limit stay as they are.
+    /// The same problem with `limits.f_max` multiplied by `factor` (`search.continuation`:
+    /// its first refinement runs, refine.rs, and under `swarm_f_max_factor` the swarms,
+    /// plan/global.rs). The search box, the ends and every other limit stay as they are.
     pub(crate) fn with_f_max_factor(&self, factor: f64) -> Problem {
         let mut p = self.clone();
         p.task.limits.f_max *= factor;

@@ -411,9 +411,10 @@ pub struct SearchSpec {
     /// A continuation of the refinement from a relaxed force limit: every basin and step
     /// refined on the task with `limits.f_max` multiplied by `f_max_factor`, then the
     /// `runs` lowest of those points refined again on the task itself (`sigma`,
-    /// `evaluations`), and the lowest point of all that passes the dense check kept.
-    /// Absent (default) = off; needs the refinement on. `time-optimal` sets it; see
-    /// docs/planner.md, "Continuation from a relaxed force limit".
+    /// `evaluations`), and the lowest point of all that passes the dense check kept;
+    /// with `swarm_f_max_factor` the swarms price a relaxed `f_max` too. Absent
+    /// (default) = off; needs the refinement on. `time-optimal` sets it; see
+    /// docs/planner.md, "Continuation from a relaxed force limit" and "Relaxed swarms".
     #[serde(skip_serializing_if = "Option::is_none")]
     pub continuation: Option<crate::refine::ContinuationSpec>,
     /// Independent swarms of the global stage, each with the full budget (`particles ×
