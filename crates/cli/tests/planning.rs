@@ -343,7 +343,7 @@ fn partial_optimizer_settings_keep_the_planners_defaults() {
             "optimizer": {"particles": 12}}"#,
     )
     .unwrap();
-    let want = pso::Settings {
+    let want = planner::SwarmSettings {
         particles: 12,
         ..planner::default_optimizer()
     };
@@ -354,8 +354,8 @@ fn partial_optimizer_settings_keep_the_planners_defaults() {
             "optimizer": {"variant": "chapter", "topology": "global"}}"#,
     )
     .unwrap();
-    assert_eq!(t.optimizer.variant, pso::Variant::Chapter);
-    assert_eq!(t.optimizer.topology, pso::Topology::Global);
+    assert_eq!(t.optimizer.variant, task::Variant::Chapter);
+    assert_eq!(t.optimizer.topology, task::Topology::Global);
     let err = serde_json::from_str::<Task>(
         r#"{"robot": "r.json", "start": [1,0,1,0,0,0], "goal": [0,0,1,0,0,0],
             "optimizer": {"particle": 12}}"#,

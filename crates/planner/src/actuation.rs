@@ -16,7 +16,7 @@ use dynamics::{InverseDynamics, Robot};
 use serde::Serialize;
 
 use crate::problem::{ViolationCounts, penalty};
-use crate::task::PenaltyStyle;
+use task::PenaltyStyle;
 use crate::trajectory::EvaluatedRow;
 
 /// Per-node accumulators of one evaluation.
@@ -215,12 +215,12 @@ pub(crate) fn dense(
 /// `energy` naming the problem when `"electrical"` is asked of a robot without actuator
 /// data.
 pub(crate) fn energy_definition(
-    task: &crate::Task,
+    task: &task::Task,
     robot: &Robot,
-) -> Result<crate::EnergyDefinition, crate::TaskError> {
-    use crate::EnergyDefinition as E;
+) -> Result<task::EnergyDefinition, task::TaskError> {
+    use task::EnergyDefinition as E;
     match (task.energy, robot.actuators().is_some()) {
-        (Some(E::Electrical), false) => Err(crate::task::invalid(
+        (Some(E::Electrical), false) => Err(task::invalid(
             "energy",
             "\"electrical\" needs actuator data in the robot file (`actuator`); use \"mechanical\" or \"literal\"",
         )),

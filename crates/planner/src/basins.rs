@@ -59,6 +59,7 @@ pub(crate) fn distinct_starts(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use task::Task;
 
     fn result(best: usize, bests: &[(Vec<f64>, f64)]) -> pso::PsoResult {
         let bounds = pso::Bounds::uniform(2, 0.0, 1.0).unwrap();
@@ -149,13 +150,13 @@ mod tests {
                     "goal": [0.8, 0.1, 0.4, 0, 0, 0], {extra}}}"#,
                 robot.display()
             );
-            crate::sanity::parse(&text).and_then(|t| t.validate().map(|()| t))
+            Task::parse(&text).and_then(|t| t.validate().map(|()| t))
         };
         let task = |basins: &str| with(format!(r#""search": {{"basins": {basins}}}"#));
         assert_eq!(task("4").unwrap().search.basins, 4);
         for bad in ["0", "65"] {
             match task(bad) {
-                Err(crate::TaskError::Invalid { field, .. }) => assert_eq!(field, "search.basins"),
+                Err(task::TaskError::Invalid { field, .. }) => assert_eq!(field, "search.basins"),
                 other => panic!("{bad}: {other:?}"),
             }
         }
@@ -166,7 +167,7 @@ mod tests {
         assert_eq!(with(String::from(r#""seed": 1"#)).unwrap().search.starts, 1);
         for bad in ["0", "65"] {
             match starts(bad) {
-                Err(crate::TaskError::Invalid { field, .. }) => assert_eq!(field, "search.starts"),
+                Err(task::TaskError::Invalid { field, .. }) => assert_eq!(field, "search.starts"),
                 other => panic!("{bad}: {other:?}"),
             }
         }
@@ -175,7 +176,7 @@ mod tests {
         let kept = archive(r#"{"capacity": 16, "separation": 0.3}"#).unwrap();
         assert_eq!(kept.optimizer.archive.map(|a| a.capacity), Some(16));
         match archive(r#"{"capacity": 1025, "separation": 0.3}"#) {
-            Err(crate::TaskError::Invalid { field, .. }) => {
+            Err(task::TaskError::Invalid { field, .. }) => {
                 assert_eq!(field, "optimizer.archive.capacity")
             }
             other => panic!("{other:?}"),

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::Problem;
-use crate::task::LengthMeasure;
+use task::LengthMeasure;
 use crate::trajectory::{EvaluatedRow, TrajectoryRow};
 
 /// `|det(Jacob)|` below this fraction of the smaller of its values at the two ends counts
@@ -321,7 +321,7 @@ mod tests {
                 "refine": false{extra}}}"#,
             robot.display()
         );
-        let task: Task = crate::sanity::parse(&text).unwrap();
+        let task: Task = Task::parse(&text).unwrap();
         task.validate().unwrap();
         let robot = dynamics::Robot::from_file(&task.robot).unwrap();
         Problem::new(task, robot).unwrap()
@@ -417,7 +417,7 @@ mod tests {
                     "resolution": {{"output_samples": {n}}}}}"#,
                 robot.display()
             );
-            let e = crate::sanity::parse(&text)
+            let e = Task::parse(&text)
                 .and_then(|t| t.validate())
                 .unwrap_err();
             assert_eq!(

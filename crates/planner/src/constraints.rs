@@ -21,7 +21,7 @@ use crate::check::DenseCheck;
 use crate::problem::{
     LegExtremes, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY, ViolationCounts, penalty,
 };
-use crate::task::LengthMeasure;
+use task::LengthMeasure;
 use crate::trajectory::EvaluatedRow;
 use crate::{Problem, Task};
 
@@ -466,7 +466,7 @@ pub(crate) mod tests {
                 "time": {{"free": {{"min": 1.0, "max": 30.0}}}}{extra}}}"#,
             robot.display()
         );
-        let task: Task = crate::sanity::parse(&text).unwrap();
+        let task: Task = Task::parse(&text).unwrap();
         let robot = dynamics::Robot::from_file(&task.robot).unwrap();
         Problem::new(task, robot).unwrap()
     }

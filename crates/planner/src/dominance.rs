@@ -28,7 +28,7 @@ use std::sync::atomic::AtomicBool;
 use serde::Serialize;
 
 use crate::problem::{Evaluation, penalty, pseudo_cost_of};
-use crate::task::EnergyDefinition;
+use task::EnergyDefinition;
 use crate::{Plan, Problem, Progress, TimingSpec};
 
 /// Bisection steps of the final timing's weight on time where no candidate dominates

@@ -25,8 +25,7 @@ mod problem;
 mod refine;
 pub mod retime;
 mod rounds;
-mod sanity;
-mod task;
+mod search_settings;
 mod time_scaling;
 mod timing;
 pub mod trajectory;
@@ -46,29 +45,22 @@ pub use problem::{
     Evaluation, ON_BOUND_FRACTION, Problem, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY,
     ViolationCounts,
 };
-pub use refine::{
-    BasinReport, ContinuationSpec, DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA,
-    DEFAULT_REFINE_EVALUATIONS, MAX_F_MAX_FACTOR, RefineReport, RefineSpec, SubdivisionReport,
-    default_refine,
-};
-pub use rounds::{
-    LOCAL_BOX_FRACTION, REOPT_ITERATIONS, REOPT_PARTICLES, RoundsOutcome, RoundsReport,
-    constraint_rounds, reoptimise,
-};
-pub use sanity::{
-    MAX_ABS_ANGLE, MAX_ABS_POSITION, MAX_TIME, MEMORY_LIMIT_BYTES, MIN_TIME, SizeEstimate,
-    WORK_LIMIT_EVALUATIONS,
-};
+pub use refine::{BasinReport, RefineReport, SubdivisionReport};
+pub use rounds::{LOCAL_BOX_FRACTION, RoundsOutcome, RoundsReport, constraint_rounds, reoptimise};
 pub use task::{
-    CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
-    DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_POLISH_PASSES,
-    DEFAULT_REFINE_SUBDIVISION, DEFAULT_STALL, EnergyDefinition, LengthMeasure, Limits,
-    MAX_ARCHIVE, MAX_BASINS, MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_EXTRA_SIGMAS,
-    MAX_POLISH_PASSES, MAX_REFINE_SUBDIVISION, MAX_STARTS, Orientation, PenaltySpec, PenaltyStyle,
-    Resolution, SearchBox, SearchSpec, Task, TaskError, TimeSpec, default_optimizer,
+    ContinuationSpec, CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS,
+    DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, DEFAULT_ITERATIONS,
+    DEFAULT_NODE_MARGIN, DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN,
+    DEFAULT_POLISH_PASSES, DEFAULT_REFINE_EVALUATIONS, DEFAULT_REFINE_SUBDIVISION, DEFAULT_STALL,
+    EnergyDefinition, LengthMeasure, Limits, MAX_ABS_ANGLE, MAX_ABS_POSITION, MAX_ARCHIVE,
+    MAX_BASINS, MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_EXTRA_SIGMAS, MAX_F_MAX_FACTOR,
+    MAX_POLISH_PASSES, MAX_REFINE_SUBDIVISION, MAX_STARTS, MAX_TIME, MEMORY_LIMIT_BYTES,
+    MIN_TIME, Orientation, PenaltySpec, PenaltyStyle, REOPT_ITERATIONS, REOPT_PARTICLES,
+    RefineSettings, RefineSpec, Resolution, SearchBox, SearchSpec, SizeEstimate, SwarmRms,
+    SwarmSettings, Task, TaskError, TimeOptimalOptions, TimeSpec, TimingSpec,
+    WORK_LIMIT_EVALUATIONS, default_optimizer, default_refine,
 };
 pub use time_scaling::{ScalingLimits, TimeScaling, time_scaling};
-pub use timing::{SwarmRms, TimeOptimalOptions, TimingSpec};
 pub use workspace::{ANGLE_GRID, POSITION_GRID};
 
 /// Errors of planning.

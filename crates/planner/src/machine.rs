@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::problem::ViolationCounts;
-use crate::task::{PenaltyStyle, TaskError, invalid};
+use task::{PenaltyStyle, TaskError, invalid};
 use crate::trajectory::EvaluatedRow;
 
 /// Penalty weight of a joint-angle limit (per segment, leg and limit): the weight of the

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::check::DenseCheck;
 use crate::problem::{Evaluation, Problem};
-use crate::task::{CostSpec, EnergyDefinition};
+use task::{CostSpec, EnergyDefinition};
 use crate::trajectory::EvaluatedRow;
 
 /// A finished plan: the optimiser's result, the best path's evaluation, the dense check
@@ -139,7 +139,7 @@ pub(crate) fn plan_from(
 ) -> Result<Option<Plan>, pso::PsoError> {
     let stopped = || stop.load(Ordering::Relaxed);
     let start = Instant::now();
-    let mut settings = problem.task().optimizer.clone();
+    let mut settings = crate::search_settings::swarm(&problem.task().optimizer);
     settings.seed = problem.task().seed;
     settings.record_history = true;
     let max_iterations = settings.max_iterations;

@@ -11,7 +11,7 @@ mod shortest_time;
 pub(crate) use shortest_time::UnitNode;
 
 use crate::PlanError;
-use crate::task::{
+use task::{
     CostSpec, EnergyDefinition, LengthMeasure, Orientation, PenaltyStyle, SearchBox, Task,
     TimeSpec, invalid,
 };
@@ -342,7 +342,7 @@ impl Problem {
     /// are one basin (`basins.rs`).
     pub fn shape_coordinates(&self) -> usize {
         let time_optimal_time = matches!(self.task.cost, CostSpec::Time)
-            && matches!(self.task.timing, crate::TimingSpec::TimeOptimal(_));
+            && matches!(self.task.timing, task::TimingSpec::TimeOptimal(_));
         if self.time_from_shape() || time_optimal_time {
             self.free_len
         } else {
@@ -449,7 +449,7 @@ impl Problem {
     /// The same problem under the uniform clock (the timing is the only difference).
     pub(crate) fn with_uniform_clock(&self) -> Problem {
         let mut p = self.clone();
-        p.task.timing = crate::TimingSpec::Uniform;
+        p.task.timing = task::TimingSpec::Uniform;
         p.dominance = None;
         p
     }
@@ -524,7 +524,7 @@ impl Problem {
 
     /// The pseudo-cost of Eq. 31 and its parts for a decision vector.
     pub fn evaluate(&self, decision: &[f64]) -> Evaluation {
-        if let crate::TimingSpec::TimeOptimal(o) = &self.task.timing {
+        if let task::TimingSpec::TimeOptimal(o) = &self.task.timing {
             return crate::timing::evaluate(self, decision, o);
         }
         if self.time_from_shape() {

@@ -9,10 +9,10 @@
 
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
+use task::{ContinuationSpec, RefineSpec, default_refine};
 
 use crate::problem::Problem;
-use crate::task::{Task, TaskError, invalid};
 
 mod continuation;
 #[cfg(test)]
@@ -20,98 +20,8 @@ mod continuation_tests;
 #[cfg(test)]
 mod steps_tests;
 mod subdivide;
-pub use continuation::{
-    ContinuationSpec, DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, MAX_F_MAX_FACTOR,
-};
 pub use subdivide::SubdivisionReport;
 pub(crate) use subdivide::refine_subdivided;
-
-/// Whether and how to refine the swarm's best point.
-#[derive(Debug, Clone, PartialEq)]
-pub enum RefineSpec {
-    /// `"refine": false`: the swarm's best point is the plan.
-    Off,
-    /// CMA-ES with these settings.
-    On(cmaes::Settings),
-}
-
-impl Default for RefineSpec {
-    fn default() -> Self {
-        RefineSpec::On(default_refine())
-    }
-}
-
-/// Default `refine.evaluations`, per basin: 3000. Every basin's run of 2000 stopped on
-/// its budget, still improving; 3000 lowered the seeds-1–10 median and worst seed of all
-/// 13 uniform-clock shipped tasks, for 18 % more evaluations per plan at most
-/// (docs/planner.md, "Refinement budget 3000 per basin"). It was 2000, chosen before the
-/// multi-basin refinement.
-pub const DEFAULT_REFINE_EVALUATIONS: u64 = 3000;
-
-/// The default refinement: [`DEFAULT_REFINE_EVALUATIONS`] per basin from a step of 2 % of
-/// each coordinate's box width (the step chosen by the measurement in docs/planner.md,
-/// section "Local refinement").
-pub fn default_refine() -> cmaes::Settings {
-    cmaes::Settings {
-        evaluations: DEFAULT_REFINE_EVALUATIONS,
-        sigma: 0.02,
-        ..cmaes::Settings::default()
-    }
-}
-
-impl Serialize for RefineSpec {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self {
-            RefineSpec::Off => s.serialize_bool(false),
-            RefineSpec::On(o) => o.serialize(s),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for RefineSpec {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        use serde::de::Error as _;
-        let v = serde_json::Value::deserialize(d)?;
-        match v {
-            serde_json::Value::Bool(false) => Ok(RefineSpec::Off),
-            serde_json::Value::Bool(true) => Ok(RefineSpec::default()),
-            serde_json::Value::Object(given) => {
-                let mut merged =
-                    serde_json::to_value(default_refine()).map_err(D::Error::custom)?;
-                if let serde_json::Value::Object(m) = &mut merged {
-                    m.extend(given);
-                }
-                serde_json::from_value(merged)
-                    .map(RefineSpec::On)
-                    .map_err(|e| D::Error::custom(format!("refine: {e}")))
-            }
-            other => Err(D::Error::custom(format!(
-                "refine: expected false, true or {{\"evaluations\": .., \"sigma\": ..}}, got {other}"
-            ))),
-        }
-    }
-}
-
-/// Check the refinement settings, naming the field (`refine.sigma`).
-pub(crate) fn validate(task: &Task) -> Result<(), TaskError> {
-    match &task.refine {
-        RefineSpec::Off => Ok(()),
-        RefineSpec::On(s) => s.validate().map_err(|e| match e {
-            cmaes::CmaesError::InvalidSetting { setting, problem } => {
-                invalid(&format!("refine.{setting}"), problem)
-            }
-            other => invalid("refine", other.to_string()),
-        }),
-    }
-}
-
-/// Evaluations the refinement may spend (for the work estimate).
-pub(crate) fn budget(task: &Task) -> f64 {
-    match &task.refine {
-        RefineSpec::Off => 0.0,
-        RefineSpec::On(s) => s.evaluations as f64,
-    }
-}
 
 /// What the refinement did, for `summary.json` (`"refine"`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -211,7 +121,7 @@ pub(crate) fn refine_keeping_alternatives(
     refine_with(
         problem,
         starts,
-        settings.clone(),
+        crate::search_settings::cmaes(settings),
         &problem.task().search.extra_sigmas,
         problem.task().search.continuation.as_ref(),
         Acceptance::DenseCheck,
@@ -238,10 +148,10 @@ pub(crate) fn polish(
     if evaluations == 0 {
         return Ok(None);
     }
-    let base = match &problem.task().refine {
+    let base = crate::search_settings::cmaes(&match &problem.task().refine {
         RefineSpec::On(s) => s.clone(),
         RefineSpec::Off => default_refine(),
-    };
+    });
     refine_with(
         problem,
         &[start.to_vec()],
@@ -460,6 +370,7 @@ fn dense_feasible(problem: &Problem, x: &[f64]) -> bool {
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
+    use task::{Task, TaskError};
 
     pub(in crate::refine) fn task_json(extra: &str) -> String {
         let robot = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -511,7 +422,7 @@ pub(super) mod tests {
         let t = task(r#", "refine": {"evaluations": 500, "sigma": 0.1}"#).unwrap();
         assert_eq!(
             t.refine,
-            RefineSpec::On(cmaes::Settings {
+            RefineSpec::On(task::RefineSettings {
                 evaluations: 500,
                 sigma: 0.1,
                 ..default_refine()

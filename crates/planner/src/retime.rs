@@ -32,8 +32,8 @@ pub const DEFAULT_RETIME_MARGIN: f64 = 1e-3;
 pub const MAX_RETIME_GRID: usize = 1_000_000;
 
 /// Largest number of output rows (`t_f · rate_hz`): as many as a task's dense check may
-/// hold, [`crate::MEMORY_LIMIT_BYTES`] at 1.5 KB per row (2.8·10⁶).
-pub const MAX_RETIME_ROWS: f64 = crate::MEMORY_LIMIT_BYTES / crate::sanity::SAMPLE_BYTES;
+/// hold, [`task::MEMORY_LIMIT_BYTES`] at 1.5 KB per row (2.8·10⁶).
+pub const MAX_RETIME_ROWS: f64 = task::MEMORY_LIMIT_BYTES / task::SAMPLE_BYTES;
 
 /// Options of a re-timing.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

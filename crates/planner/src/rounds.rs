@@ -19,6 +19,7 @@ use serde::Serialize;
 use crate::Problem;
 use crate::check::{DenseCheck, check, sample};
 use crate::trajectory::EvaluatedRow;
+use task::{REOPT_ITERATIONS, REOPT_PARTICLES};
 
 /// Half-width of the re-optimisation box around the incumbent, as a fraction of each
 /// coordinate's full range: local enough that the swarm refines rather than restarts,
@@ -27,12 +28,6 @@ pub const LOCAL_BOX_FRACTION: f64 = 0.05;
 /// Largest margin at the constraint points that the doubling per round reaches (the old
 /// blanket node margin, 5 %).
 pub(crate) const MAX_POINT_MARGIN: f64 = 0.05;
-/// Particles of the re-optimisation swarm.
-pub const REOPT_PARTICLES: usize = 20;
-/// Iterations of the re-optimisation swarm (20 × 61 ≈ 1,200 evaluations per round,
-/// under a tenth of the global stage's 14,000).
-pub const REOPT_ITERATIONS: usize = 60;
-
 /// `constraint_rounds` of `summary.json`: what the rounds did.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RoundsReport {
@@ -278,7 +273,7 @@ pub fn reoptimise(problem: &Problem, incumbent: &[f64], round: usize) -> (Vec<f6
     let Ok(bounds) = pso::Bounds::new(lo, hi) else {
         return (incumbent.to_vec(), 0);
     };
-    let mut settings = crate::default_optimizer();
+    let mut settings = crate::search_settings::swarm(&task::default_optimizer());
     settings.particles = REOPT_PARTICLES;
     settings.max_iterations = REOPT_ITERATIONS;
     settings.stall = None;
@@ -324,7 +319,7 @@ mod tests {
                 "time": {{"free": {{"min": 1.0, "max": 30.0}}}}{extra}}}"#,
             robot.display()
         );
-        let t: Task = crate::sanity::parse(&text)?;
+        let t: Task = Task::parse(&text)?;
         t.validate()?;
         Ok(t)
     }

@@ -25,7 +25,7 @@
 use dynamics::Robot;
 use dynamics::nalgebra::{Vector3, Vector6};
 
-use crate::task::{LengthMeasure, Task};
+use task::{LengthMeasure, Task};
 
 /// Grid points per axis when sampling the positions (21³ ≈ 9,300 poses per orientation:
 /// a few milliseconds, and one cell is under 5 % of the balls' box).
@@ -241,7 +241,7 @@ mod tests {
             r#"{{"robot": "{}", "start": [1.6, 0.2, 0.6, 0, 0, 0], "goal": {goal}{extra}}}"#,
             dir.join("robots/chapter.json").display()
         );
-        let task: Task = crate::sanity::parse(&text).unwrap();
+        let task: Task = Task::parse(&text).unwrap();
         let robot = Robot::from_file(&task.robot).unwrap();
         (task, robot)
     }

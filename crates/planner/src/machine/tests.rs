@@ -7,7 +7,7 @@ use dynamics::{LEG_PAIRS, Robot, RobotSpec};
 
 use super::NodeTracker;
 use crate::problem::ViolationCounts;
-use crate::task::PenaltyStyle;
+use task::PenaltyStyle;
 
 fn shipped(name: &str) -> Robot {
     Robot::from_file(format!(

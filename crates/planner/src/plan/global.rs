@@ -28,7 +28,7 @@ fn start_seed(seed: u64, j: u64) -> u64 {
 fn min_restart_iterations(settings: &pso::Settings) -> usize {
     2 * settings
         .stall
-        .map_or(crate::DEFAULT_STALL.iterations, |s| s.iterations)
+        .map_or(task::DEFAULT_STALL.iterations, |s| s.iterations)
 }
 
 /// What [`global_stage`] found.

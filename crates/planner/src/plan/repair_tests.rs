@@ -42,7 +42,7 @@ fn infeasible_rounds(limits: &str) -> (pso::Settings, RoundsOutcome) {
     );
     let with = p.with_constraint_points(points.clone(), 0.0);
     let checked = dense_check(&with, &d);
-    let mut settings = p.task().optimizer.clone();
+    let mut settings = crate::search_settings::swarm(&p.task().optimizer);
     settings.seed = p.task().seed;
     let outcome = RoundsOutcome {
         problem: with,
@@ -390,7 +390,7 @@ fn the_polish_passes_are_validated_by_name_and_priced_in_the_work_estimate() {
                 "goal": [0.8, 0.1, 0.4, 0, 0, 0], "search": {{{search}}}}}"#,
             robot.display()
         );
-        crate::sanity::parse(&text).and_then(|t| t.validate().map(|()| t))
+        task::Task::parse(&text).and_then(|t| t.validate().map(|()| t))
     };
     let default = task(r#""polish": 100"#).unwrap();
     assert_eq!(default.search.polish_passes, crate::DEFAULT_POLISH_PASSES);
@@ -400,7 +400,7 @@ fn the_polish_passes_are_validated_by_name_and_priced_in_the_work_estimate() {
     );
     for bad in ["0", "65"] {
         match task(&format!(r#""polish_passes": {bad}"#)) {
-            Err(crate::TaskError::Invalid { field, problem }) => {
+            Err(task::TaskError::Invalid { field, problem }) => {
                 assert_eq!(field, "search.polish_passes");
                 assert!(problem.contains(bad), "{problem}");
             }
@@ -422,7 +422,7 @@ fn the_polish_passes_are_validated_by_name_and_priced_in_the_work_estimate() {
     );
     assert_eq!(estimate("").polish_evaluations, 0.0);
     match task(r#""polish": 100000000000"#) {
-        Err(crate::TaskError::Invalid { field, problem }) => {
+        Err(task::TaskError::Invalid { field, problem }) => {
             assert_eq!(field, "search.polish");
             assert!(problem.contains("polish_passes"), "{problem}");
         }

@@ -26,7 +26,7 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
     assert!(single.starts.is_empty(), "off: no per-start report");
     // Off is exactly the stage before restarts existed: one swarm, its best (and its
     // other distinct optima, `search.basins`) refined.
-    let mut settings = off.task().optimizer.clone();
+    let mut settings = crate::search_settings::swarm(&off.task().optimizer);
     settings.seed = off.task().seed;
     let swarm = pso::Solver::new(&settings, off.bounds())
         .initial_guess(off.straight_line_guess())
@@ -283,7 +283,7 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
 /// The global stage of `p` with its task's optimizer settings and seed, from the
 /// straight-line guess, on a pool of `threads` threads (the restarts and basins tests).
 fn global_stage_on(p: &Problem, threads: usize) -> GlobalOutcome {
-    let mut settings = p.task().optimizer.clone();
+    let mut settings = crate::search_settings::swarm(&p.task().optimizer);
     settings.seed = p.task().seed;
     in_pool(threads, || {
         global_stage(

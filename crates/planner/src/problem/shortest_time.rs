@@ -45,7 +45,7 @@ impl Problem {
     pub fn time_from_shape(&self) -> bool {
         self.task.search.closed_form_time
             && matches!(self.task.cost, CostSpec::Time)
-            && matches!(self.task.timing, crate::TimingSpec::Uniform)
+            && matches!(self.task.timing, task::TimingSpec::Uniform)
             && matches!(self.task.time, TimeSpec::Free { .. })
     }
 

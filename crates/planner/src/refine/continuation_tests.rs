@@ -3,6 +3,10 @@
 
 use super::tests::{problem, starts_at, task};
 use super::*;
+use task::{
+    DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, DEFAULT_REFINE_EVALUATIONS, SizeEstimate, Task,
+    TaskError,
+};
 
 /// Three starts inside the box.
 fn starts(p: &Problem) -> Vec<Vec<f64>> {
@@ -132,7 +136,7 @@ fn the_continuation_is_validated_by_name_and_priced_in_the_work_estimate() {
         (r#"{"f_max_factor": 1.2, "step": 1}"#, "step"),
     ] {
         let text = super::tests::task_json(&format!(r#", "search": {{"continuation": {bad}}}"#));
-        let e = crate::sanity::parse(&text).unwrap_err().to_string();
+        let e = Task::parse(&text).unwrap_err().to_string();
         assert!(e.contains(key), "{bad}: {e}");
     }
     // A stage of a refinement that is off.
@@ -174,7 +178,7 @@ fn the_continuation_is_validated_by_name_and_priced_in_the_work_estimate() {
     // The second runs are in the estimate, as node evaluations: `runs` × their
     // evaluations (the refinement's by default) more than without, so 3 × 1000 is a
     // quarter of the default's 4 × 3000.
-    let e = |t: &Task| crate::sanity::SizeEstimate::of(t, 1).evaluations;
+    let e = |t: &Task| SizeEstimate::of(t, 1).evaluations;
     let runs3 = with(r#"{"f_max_factor": 1.2, "runs": 3, "evaluations": 1000}"#).unwrap();
     let (d3, d) = (e(&runs3) - e(&plain), e(&t) - e(&plain));
     let per_run = DEFAULT_REFINE_EVALUATIONS as f64 * DEFAULT_CONTINUATION_RUNS as f64;

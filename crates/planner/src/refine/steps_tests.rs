@@ -2,6 +2,7 @@
 
 use super::tests::{problem, starts_at, task};
 use super::*;
+use task::{SizeEstimate, Task, TaskError};
 
 /// Two starts inside the box: its centre and a point a quarter of the way in.
 fn starts(p: &Problem) -> Vec<Vec<f64>> {
@@ -65,7 +66,7 @@ fn the_extra_steps_are_validated_by_name_and_priced_in_the_work_estimate() {
     }
     // Not a list: the loader's parse error names the key (as the CLI reports it).
     let text = super::tests::task_json(r#", "search": {"extra_sigmas": "wide"}"#);
-    let e = crate::sanity::parse(&text).unwrap_err().to_string();
+    let e = Task::parse(&text).unwrap_err().to_string();
     assert!(e.contains("extra_sigmas"), "{e}");
     // Steps of a refinement that is off.
     match task(r#", "refine": false, "search": {"extra_sigmas": [0.1]}"#) {
@@ -76,7 +77,7 @@ fn the_extra_steps_are_validated_by_name_and_priced_in_the_work_estimate() {
         other => panic!("{other:?}"),
     }
     // Each step is one more refinement of every basin in the estimate.
-    let e = |s: &str| crate::sanity::SizeEstimate::of(&with(s).unwrap(), 1).evaluations;
+    let e = |s: &str| SizeEstimate::of(&with(s).unwrap(), 1).evaluations;
     let (e0, e1, e2) = (e("[]"), e("[0.1]"), e("[0.1, 1]"));
     assert!(e1 > e0);
     // Relative: the estimate is a sum of products of f64.

@@ -58,7 +58,7 @@ pub(crate) fn refine_subdivided(
         return Ok(None);
     };
     if problem.task().resolution.refine_subdivision <= 1
-        || !matches!(problem.task().timing, crate::TimingSpec::Uniform)
+        || !matches!(problem.task().timing, task::TimingSpec::Uniform)
         || starts.is_empty()
         || dense_feasible(problem, refined)
     {
@@ -69,7 +69,7 @@ pub(crate) fn refine_subdivided(
     let (x, report, others) = refine_with(
         &subdivided,
         starts,
-        settings.clone(),
+        crate::search_settings::cmaes(settings),
         &problem.task().search.extra_sigmas,
         problem.task().search.continuation.as_ref(),
         Acceptance::DenseCheck,

@@ -253,7 +253,7 @@ fn a_clock_tolerance_is_validated_by_name() {
                 "time": {{"free": {{"min": 1.0, "max": 30.0}}}}, {extra}}}"#,
             robot.display()
         );
-        crate::sanity::parse(&text).and_then(|t| t.validate().map(|()| t))
+        task::Task::parse(&text).and_then(|t| t.validate().map(|()| t))
     };
     let optimal = r#""cost": "time", "timing": "time-optimal""#;
     let ok = task(&format!(
@@ -262,10 +262,10 @@ fn a_clock_tolerance_is_validated_by_name() {
     .unwrap();
     assert_eq!(ok.limits.clock_tolerance, 0.05);
     // Not written when 0, so task echoes stay as they were.
-    let echo = serde_json::to_value(crate::Limits::default()).unwrap();
+    let echo = serde_json::to_value(task::Limits::default()).unwrap();
     assert!(echo.get("clock_tolerance").is_none(), "{echo}");
     let field = |extra: &str| match task(extra) {
-        Err(crate::TaskError::Invalid { field, problem }) => (field, problem),
+        Err(task::TaskError::Invalid { field, problem }) => (field, problem),
         other => panic!("{extra}: {other:?}"),
     };
     for bad in ["-0.01", "1.5"] {

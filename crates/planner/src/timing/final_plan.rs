@@ -3,10 +3,11 @@
 //! clock, the slowed optimum and the mixed-cost optimum of `mixed.rs`), its rows and
 //! dense check, and the check the constraint-point rounds work from.
 
-use super::{TimeOptimalOptions, TimingSpec, evaluate_optimal, mixed, uniform_is_better};
+use super::{evaluate_optimal, mixed, uniform_is_better};
+use task::{TimeOptimalOptions, TimingSpec};
 use crate::Problem;
 use crate::retime;
-use crate::task::{CostSpec, EnergyDefinition};
+use task::{CostSpec, EnergyDefinition};
 
 /// Re-timings [`finish`] may spend slowing a time-optimal timing whose dense check finds
 /// `l̇` or `l̈` above the limit.
@@ -16,7 +17,7 @@ pub(crate) const DENSE_SLOWDOWN_AIM: f64 = 1e-3;
 
 /// The uniform slow-down that brings a dense check's worst `l̇` and `l̈` to their limits:
 /// `l̇` scales with `1/κ` and `l̈` with `1/κ²` (≤ 1 when both hold).
-pub(crate) fn rate_overshoot(check: &crate::DenseCheck, limits: &crate::Limits) -> f64 {
+pub(crate) fn rate_overshoot(check: &crate::DenseCheck, limits: &task::Limits) -> f64 {
     (check.max_ldot.value / limits.ldot_max).max((check.max_lddot.value / limits.lddot_max).sqrt())
 }
 /// A larger ratio is no between-point overshoot but a timing that is wrong; left to the

@@ -25,7 +25,7 @@ use dynamics::nalgebra::Vector6;
 
 use crate::Problem;
 use crate::retime::PathPoint;
-use crate::task::EnergyDefinition;
+use task::EnergyDefinition;
 
 /// A timing on the grid and its parts.
 #[derive(Debug, Clone)]

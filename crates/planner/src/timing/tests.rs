@@ -1,4 +1,5 @@
 use super::*;
+use task::{Task, TimingSpec};
 use final_plan::{DENSE_SLOWDOWN_AIM, rate_overshoot};
 
 /// A task on the chapter's no-spin robot (no joint limits, no capsules): the robot the

@@ -1,13 +1,12 @@
 //! Checks on a task beyond the per-field ones of [`Task::validate`]: magnitudes that make
 //! physical sense, and whether what the task asks for fits in memory and time, estimated
 //! up front so that a huge size is refused with the estimate and the limit instead of
-//! aborting (or running for days) later. Also the JSON reading with messages that name
-//! the place (`start`, `optimizer.particles`) and skip a UTF-8 byte-order mark.
+//! aborting (or running for days) later.
 
-use serde::Deserialize;
-use serde::de::Error as _;
-
-use crate::task::{CostSpec, Orientation, Task, TaskError, TimeSpec, invalid};
+use crate::error::{TaskError, invalid};
+use crate::refine::RefineSpec;
+use crate::search::{REOPT_ITERATIONS, REOPT_PARTICLES};
+use crate::task::{CostSpec, Orientation, Task, TimeSpec};
 
 /// Estimated memory a task may use, bytes: 4 GiB (a default task needs a few MB).
 pub const MEMORY_LIMIT_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
@@ -28,42 +27,11 @@ pub const MAX_TIME: f64 = 1e6;
 const NODE_BYTES: f64 = 128.0;
 const NODE_BYTES_PER_THREAD: f64 = 192.0;
 /// Bytes per dense-check sample: the evaluated row (352 B) and its CSV text (~1 KB).
-pub(crate) const SAMPLE_BYTES: f64 = 1536.0;
+pub const SAMPLE_BYTES: f64 = 1536.0;
 /// Bytes per particle and dimension: position, velocity, best position, scratch.
 const PARTICLE_DIM_BYTES: f64 = 32.0;
 /// Bytes per iteration of recorded history (the optimiser's and the plan's copy).
 const ITERATION_BYTES: f64 = 32.0;
-
-/// Parse task JSON: byte-order mark skipped, errors with their place in the document.
-pub(crate) fn parse(text: &str) -> Result<Task, TaskError> {
-    dynamics::parse_json_with_path(text).map_err(|(path, source)| match path {
-        Some(path) => TaskError::ParseAt { path, source },
-        None => TaskError::Parse(source),
-    })
-}
-
-/// A pose of exactly six numbers (serde's own message for seven is "trailing
-/// characters").
-pub(crate) fn pose<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 6], D::Error> {
-    let v = Vec::<f64>::deserialize(d)?;
-    let n = v.len();
-    v.try_into().map_err(|_| {
-        D::Error::custom(format!(
-            "a pose is 6 numbers [px, py, pz, psi, theta, phi], got {n}"
-        ))
-    })
-}
-
-/// Exactly five penalty weights.
-pub(crate) fn weights<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 5], D::Error> {
-    let v = Vec::<f64>::deserialize(d)?;
-    let n = v.len();
-    v.try_into().map_err(|_| {
-        D::Error::custom(format!(
-            "expected 5 weights [l_min, l_max, ldot_max, lddot_max, f_max], got {n}"
-        ))
-    })
-}
 
 fn bounded(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), TaskError> {
     if !(lo..=hi).contains(&v) {
@@ -161,10 +129,10 @@ impl SizeEstimate {
         // Every basin is refined once per step: `refine.sigma` and `search.extra_sigmas`.
         // The continuation's second runs follow (their first stage is the runs above).
         let continued = match (&t.search.continuation, &t.refine) {
-            (Some(c), crate::RefineSpec::On(r)) => c.budget(r.evaluations),
+            (Some(c), RefineSpec::On(r)) => c.budget(r.evaluations),
             _ => 0.0,
         };
-        let refinements = crate::refine::budget(t)
+        let refinements = t.refine.budget()
             * t.search.basins as f64
             * (1 + t.search.extra_sigmas.len()) as f64
             + continued;
@@ -208,7 +176,7 @@ impl SizeEstimate {
                 + samples
                 + output
                 + t.resolution.constraint_rounds as f64
-                    * ((crate::REOPT_PARTICLES * (crate::REOPT_ITERATIONS + 1)) as f64 * nodes
+                    * ((REOPT_PARTICLES * (REOPT_ITERATIONS + 1)) as f64 * nodes
                         + samples),
             polish_evaluations: polish,
         }
@@ -296,7 +264,7 @@ mod tests {
             r#"{{"robot": "r.json", "start": [1.6, 0.2, 0.6, 0, 0, 0],
                 "goal": [0.8, 0.1, 0.4, 0, 0, 0]{extra}}}"#
         );
-        let t = parse(&text)?;
+        let t = Task::parse(&text)?;
         t.validate()?;
         Ok(t)
     }
@@ -408,7 +376,7 @@ mod tests {
     fn wrong_lengths_and_a_bom_read_well() {
         let seven = r#"{"robot": "r.json", "start": [1.6, 0.2, 0.6, 0, 0, 0, 0],
             "goal": [0.8, 0.1, 0.4, 0, 0, 0]}"#;
-        let e = parse(seven).unwrap_err().to_string();
+        let e = Task::parse(seven).unwrap_err().to_string();
         assert!(
             e.contains("`start`") && e.contains("6 numbers") && e.contains("got 7"),
             "{e}"
@@ -423,7 +391,7 @@ mod tests {
         assert!(e.contains("optimizer"), "{e}");
         // Six numbers again, behind a byte-order mark.
         let six = seven.replacen("0, 0, 0, 0]", "0, 0, 0]", 1);
-        let t = parse(&format!("\u{feff}{six}")).unwrap();
+        let t = Task::parse(&format!("\u{feff}{six}")).unwrap();
         assert_eq!(t.start, [1.6, 0.2, 0.6, 0.0, 0.0, 0.0]);
     }
 }

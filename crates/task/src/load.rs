@@ -1,70 +1,35 @@
 //! Reading a task file and checking its values: [`Task::from_file`], [`Task::validate`]
-//! and the errors that name the field ([`TaskError`]).
+//! (every value the types cannot check, naming the field), and the JSON reading with
+//! messages that name the place (`start`, `optimizer.particles`) and skip a UTF-8
+//! byte-order mark.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use std::path::Path;
 
-/// A task file problem, naming the field.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum TaskError {
-    /// The file could not be read.
-    #[error("cannot read task file {path}: {source}")]
-    Io {
-        /// Path.
-        path: String,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// Malformed JSON, unknown or missing field, wrong type.
-    #[error("task JSON: {0}")]
-    Parse(#[from] serde_json::Error),
-    /// As [`TaskError::Parse`], at a known place in the file.
-    #[error("task JSON, `{path}`: {source}")]
-    ParseAt {
-        /// Where, e.g. `optimizer.particles`.
-        path: String,
-        /// The problem.
-        source: serde_json::Error,
-    },
-    /// A field has an invalid value.
-    #[error("task field `{field}`: {problem}")]
-    Invalid {
-        /// Field path.
-        field: String,
-        /// What is wrong.
-        problem: String,
-    },
-    /// The robot file named by `robot` failed to load.
-    #[error("task field `robot` ({path}): {source}")]
-    Robot {
-        /// Resolved path.
-        path: String,
-        /// Cause.
-        source: dynamics::RobotError,
-    },
-}
-
-pub(crate) fn invalid(field: &str, problem: impl Into<String>) -> TaskError {
-    TaskError::Invalid {
-        field: field.into(),
-        problem: problem.into(),
-    }
-}
-
-/// A count of runs (basins, swarms) `field` must be in `1..=max`.
-fn count_within(field: &str, v: usize, max: usize) -> Result<(), TaskError> {
-    if (1..=max).contains(&v) {
-        Ok(())
-    } else {
-        Err(invalid(
-            field,
-            format!("must be between 1 and {max}, got {v}"),
-        ))
-    }
-}
+use crate::error::{TaskError, count_within, invalid};
+use crate::optimizer::MAX_ARCHIVE;
+use crate::refine::RefineSpec;
+use crate::sanity;
+use crate::search::{MAX_BASINS, MAX_EXTRA_SIGMAS, MAX_POLISH_PASSES, MAX_STARTS};
+use crate::task::{
+    CostSpec, MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_REFINE_SUBDIVISION, Orientation,
+    Task, TimeSpec,
+};
+use crate::timing::{MAX_JERK, TimingSpec};
 
 impl Task {
+    /// Parse task JSON, not yet validated ([`Task::validate`]), its `robot` path as
+    /// written: a byte-order mark skipped, errors with their place in the document
+    /// ([`TaskError::ParseAt`], e.g. `optimizer.particles`).
+    ///
+    /// # Errors
+    /// [`TaskError::Parse`] or [`TaskError::ParseAt`].
+    pub fn parse(text: &str) -> Result<Self, TaskError> {
+        dynamics::parse_json_with_path(text).map_err(|(path, source)| match path {
+            Some(path) => TaskError::ParseAt { path, source },
+            None => TaskError::Parse(source),
+        })
+    }
+
     /// Read a task file. The robot path is resolved against the task file's directory.
     ///
     /// # Errors
@@ -75,7 +40,7 @@ impl Task {
             path: path.display().to_string(),
             source,
         })?;
-        let mut task: Task = crate::sanity::parse(&text)?;
+        let mut task = Task::parse(&text)?;
         if task.robot.is_relative() {
             let dir = path.parent().unwrap_or(Path::new("."));
             task.robot = dir.join(&task.robot);
@@ -190,7 +155,7 @@ impl Task {
         }
         if tol > 0.0 {
             let kept = match &self.timing {
-                crate::TimingSpec::TimeOptimal(o) => {
+                TimingSpec::TimeOptimal(o) => {
                     if !matches!(self.cost, CostSpec::Time) {
                         Err("the time cost only (the mixed cost slows its timing down)")
                     } else if o.smooth.is_some() || o.jerk.is_some() {
@@ -286,14 +251,14 @@ impl Task {
                 "must be non-negative and finite",
             ));
         }
-        count_within("search.basins", s.basins, crate::task::MAX_BASINS)?;
-        count_within("search.starts", s.starts, crate::task::MAX_STARTS)?;
-        if s.extra_sigmas.len() > crate::task::MAX_EXTRA_SIGMAS {
+        count_within("search.basins", s.basins, MAX_BASINS)?;
+        count_within("search.starts", s.starts, MAX_STARTS)?;
+        if s.extra_sigmas.len() > MAX_EXTRA_SIGMAS {
             return Err(invalid(
                 "search.extra_sigmas",
                 format!(
                     "at most {} steps (each is a refinement of every basin), got {}",
-                    crate::task::MAX_EXTRA_SIGMAS,
+                    MAX_EXTRA_SIGMAS,
                     s.extra_sigmas.len()
                 ),
             ));
@@ -306,40 +271,122 @@ impl Task {
                 ));
             }
         }
-        if !s.extra_sigmas.is_empty() && matches!(self.refine, crate::RefineSpec::Off) {
+        if !s.extra_sigmas.is_empty() && matches!(self.refine, RefineSpec::Off) {
             return Err(invalid(
                 "search.extra_sigmas",
                 "steps of the refinement, which is off (\"refine\": false)",
             ));
         }
         if let Some(c) = &s.continuation {
-            c.validate(!matches!(self.refine, crate::RefineSpec::Off))?;
+            c.validate(!matches!(self.refine, RefineSpec::Off))?;
         }
         count_within(
             "search.polish_passes",
             s.polish_passes,
-            crate::task::MAX_POLISH_PASSES,
+            MAX_POLISH_PASSES,
         )?;
         if let Some(a) = self.optimizer.archive
-            && a.capacity > crate::task::MAX_ARCHIVE
+            && a.capacity > MAX_ARCHIVE
         {
             return Err(invalid(
                 "optimizer.archive.capacity",
                 format!(
                     "must be at most {} (only the first search.basins members are refined), \
                      got {}",
-                    crate::task::MAX_ARCHIVE,
+                    MAX_ARCHIVE,
                     a.capacity
                 ),
             ));
         }
-        crate::timing::validate(self)?;
-        crate::refine::validate(self)?;
-        crate::sanity::check(self)?;
-        let mut opt = self.optimizer.clone();
-        opt.seed = self.seed;
-        opt.validate()
-            .map_err(|e| invalid("optimizer", e.to_string()))?;
+        validate_timing(self)?;
+        self.refine.validate()?;
+        sanity::check(self)?;
+        self.optimizer.check().map_err(|(setting, problem)| {
+            invalid(
+                "optimizer",
+                format!("invalid setting `{setting}`: {problem}"),
+            )
+        })?;
         Ok(())
     }
+}
+
+/// Check the timing option against the rest of the task.
+fn validate_timing(task: &Task) -> Result<(), TaskError> {
+    let TimingSpec::TimeOptimal(o) = task.timing else {
+        return Ok(());
+    };
+    if !matches!(task.cost, CostSpec::Time | CostSpec::Mixed { .. }) {
+        return Err(invalid(
+            "timing",
+            "\"time-optimal\" applies to the time and mixed costs (a force or energy cost at the fastest timing is not what either asks for)",
+        ));
+    }
+    if !matches!(task.time, TimeSpec::Free { .. }) {
+        return Err(invalid(
+            "timing",
+            "\"time-optimal\" chooses the travel time: it needs \"time\": {\"free\": {...}}",
+        ));
+    }
+    for (name, v) in [
+        ("timing.time-optimal.grid", o.grid),
+        ("timing.time-optimal.final_grid", o.final_grid),
+        ("timing.time-optimal.mixed_grid", o.mixed_grid),
+    ] {
+        if !(2..=100_000).contains(&v) {
+            return Err(invalid(name, format!("must be in [2, 100000], got {v}")));
+        }
+    }
+    if o.mixed_levels == 1 || o.mixed_levels > 2000 {
+        return Err(invalid(
+            "timing.time-optimal.mixed_levels",
+            format!("must be 0 (off) or in [2, 2000], got {}", o.mixed_levels),
+        ));
+    }
+    if o.rms_levels == 1 || o.rms_levels > 20_000 {
+        return Err(invalid(
+            "timing.time-optimal.rms_levels",
+            format!(
+                "must be 0 (the default rule) or in [2, 20000], got {}",
+                o.rms_levels
+            ),
+        ));
+    }
+    if o.dominate_uniform {
+        match task.cost {
+            CostSpec::Mixed { mu, .. } if mu > 0.0 && mu < 1.0 => {}
+            _ => {
+                return Err(invalid(
+                    "timing.time-optimal.dominate_uniform",
+                    "applies to the mixed cost with 0 < mu < 1 (the time and energy it compares are the mixed cost's two terms)",
+                ));
+            }
+        }
+    }
+    if let Some(w) = o.smooth {
+        if !(w > 0.0 && w <= 0.5) {
+            return Err(invalid(
+                "timing.time-optimal.smooth",
+                format!("the window in s must be in (0, 0.5], got {w}"),
+            ));
+        }
+    }
+    if let Some(j) = o.jerk {
+        if !(j > 0.0 && j <= MAX_JERK) {
+            return Err(invalid(
+                "timing.time-optimal.jerk",
+                format!(
+                    "the leg jerk limit must be in (0, {:e}] m/s^3, got {j}",
+                    MAX_JERK
+                ),
+            ));
+        }
+        if o.smooth.is_some() {
+            return Err(invalid(
+                "timing.time-optimal.jerk",
+                "a jerk limit and \"smooth\" exclude each other (the jerk-limited timing is already smooth)",
+            ));
+        }
+    }
+    Ok(())
 }
