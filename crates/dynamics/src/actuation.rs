@@ -5,7 +5,8 @@
 
 use actuator::{Actuator, ActuatorSpec};
 
-use crate::robot::{RobotError, RobotSpec};
+use crate::error::RobotError;
+use crate::robot::RobotSpec;
 
 /// One validated actuator per leg, or `None` when the file gives no actuator data.
 ///

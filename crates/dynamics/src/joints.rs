@@ -14,7 +14,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::RobotError;
+use crate::error::{RobotError, check_finite};
 
 /// Tolerance on `|‖v‖ − 1|` of a direction in a file. Directions are normalised after the
 /// check, so a vector printed with four decimals (`[0.7071, 0.7071, 0]`, off by 1e-5) is
@@ -134,7 +134,7 @@ fn wrap(a: f64) -> f64 {
 }
 
 fn unit(field: &str, v: &[f64; 3]) -> Result<Vector3<f64>, RobotError> {
-    crate::robot::check_finite(field, v)?;
+    check_finite(field, v)?;
     let v = Vector3::from(*v);
     let n = v.norm();
     if !((n - 1.0).abs() <= UNIT_TOLERANCE) {

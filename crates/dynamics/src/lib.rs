@@ -39,7 +39,7 @@ mod validate;
 pub use actuation::full_spec as actuator_spec_of;
 pub use actuator;
 pub use bodies::{Body, BodyKind};
-pub use error::DynamicsError;
+pub use error::{DynamicsError, RobotError};
 pub use geometry::nalgebra;
 pub use interference::{
     CLEARANCE_BOUND_SLACK, Capsule, ClearanceCache, LEG_PAIRS, segment_distance,
@@ -54,8 +54,8 @@ pub use kinematics::{DEFAULT_SINGULARITY_RCOND, Kinematics, LegGeometry};
 pub use model::{InverseDynamics, TaskSpaceDynamics};
 pub use path_point::PathPointDynamics;
 pub use robot::{
-    InertiaSpec, Leg, LegSpec, LegSpin, PlatformSpec, Robot, RobotError, RobotSpec, Segment,
-    SegmentSpec, UpperSegmentSpec,
+    InertiaSpec, Leg, LegSpec, LegSpin, PlatformSpec, Robot, RobotSpec, Segment, SegmentSpec,
+    UpperSegmentSpec,
 };
 pub use simulate::{State, rk4_step, simulate};
 pub use validate::{

@@ -1,6 +1,7 @@
 use geometry::skew;
 use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix, Vector3, Vector4, Vector6};
 
+use crate::error::finite_result;
 use crate::kinematics::{Kinematics, LegMotion, PlatformMotion, check_finite, stack};
 use crate::{DEFAULT_SINGULARITY_RCOND, DynamicsError, Leg, Robot};
 
@@ -389,8 +390,8 @@ impl Robot {
             rates[i] = ldot;
             accels[i] = lddot;
         }
-        crate::validate::finite_result(&rates, "leg rates")?;
-        crate::validate::finite_result(&accels, "leg accelerations")?;
+        finite_result(&rates, "leg rates")?;
+        finite_result(&accels, "leg accelerations")?;
         Ok(LegWalk {
             wrench: stack(&force, &torque),
             rest: if STATIC {

@@ -5,99 +5,12 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::Kinematics;
+use crate::error::{RobotError, check_finite};
 use crate::joints::{BaseJoint, JointAngles, PlatformJoint};
 use crate::validate::parse_json_with_path;
 
 mod spec;
 pub use spec::{InertiaSpec, LegSpec, PlatformSpec, RobotSpec, SegmentSpec, UpperSegmentSpec};
-
-/// Errors from reading or validating a robot description.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum RobotError {
-    /// The file could not be read.
-    #[error("cannot read robot file {path}: {source}")]
-    Io {
-        /// The path.
-        path: String,
-        /// The IO error.
-        source: std::io::Error,
-    },
-    /// The JSON is malformed, has an unknown or missing key, or a value of the wrong type.
-    #[error("robot JSON: {0}")]
-    Parse(#[from] serde_json::Error),
-    /// As [`RobotError::Parse`], at a known place in the file.
-    #[error("robot JSON, `{path}`: {source}")]
-    ParseAt {
-        /// Where, e.g. `legs[2].lower.inertia`.
-        path: String,
-        /// The problem.
-        source: serde_json::Error,
-    },
-    /// A value is outside the range this crate accepts as physical (see the README).
-    #[error("{field}: {problem}")]
-    OutOfRange {
-        /// Field path.
-        field: String,
-        /// The value and the bound it breaks.
-        problem: String,
-    },
-    /// A list has the wrong number of entries.
-    #[error("{field}: expected {expected} entries, got {got}")]
-    WrongCount {
-        /// Field path, e.g. `base_points`.
-        field: String,
-        /// Expected count.
-        expected: usize,
-        /// Actual count.
-        got: usize,
-    },
-    /// A number is NaN or infinite.
-    #[error("{field}: value {value} is not finite")]
-    NonFinite {
-        /// Field path, e.g. `legs[2].upper.com[1]`.
-        field: String,
-        /// The value.
-        value: f64,
-    },
-    /// A mass or length that must be positive is not.
-    #[error("{field}: must be positive, got {value}")]
-    NotPositive {
-        /// Field path.
-        field: String,
-        /// The value.
-        value: f64,
-    },
-    /// An inertia matrix is not symmetric positive definite.
-    #[error("{field}: inertia must be symmetric positive definite ({reason})")]
-    Inertia {
-        /// Field path.
-        field: String,
-        /// Why it failed.
-        reason: String,
-    },
-    /// A joint mounting or limit is invalid (not a unit vector, along the lock, an angle
-    /// out of range, a limit without its neutral direction).
-    #[error("{field}: {problem}")]
-    Joint {
-        /// Field path, e.g. `legs[2].base_joint.first_axis`.
-        field: String,
-        /// What is wrong.
-        problem: String,
-    },
-    /// Two attachment points coincide.
-    #[error("{field}: points {first} and {second} coincide (distance {distance:e} m)")]
-    DuplicatePoint {
-        /// `base_points` or `platform_points`.
-        field: String,
-        /// 1-based index of the first point.
-        first: usize,
-        /// 1-based index of the second point.
-        second: usize,
-        /// Their distance.
-        distance: f64,
-    },
-}
 
 /// A rigid segment of a leg, validated, with derived inertias.
 #[derive(Debug, Clone, PartialEq)]
@@ -213,20 +126,6 @@ pub struct Robot {
     pub(crate) legs: [Leg; 6],
     pub(crate) gravity: Vector3<f64>,
     pub(crate) actuators: Option<Box<[actuator::Actuator; 6]>>,
-}
-
-pub(crate) fn check_finite(field: &str, values: &[f64]) -> Result<(), RobotError> {
-    for (k, &v) in values.iter().enumerate() {
-        if !v.is_finite() {
-            let field = if values.len() > 1 {
-                format!("{field}[{k}]")
-            } else {
-                field.to_string()
-            };
-            return Err(RobotError::NonFinite { field, value: v });
-        }
-    }
-    Ok(())
 }
 
 fn check_positive(field: &str, v: f64) -> Result<(), RobotError> {

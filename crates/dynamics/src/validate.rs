@@ -7,12 +7,12 @@
 //! `MAX_INERTIA` and satisfying the triangle inequality, `|g| <= MAX_GRAVITY`. Within
 //! them no product the model forms comes near `f64` overflow.
 
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector3;
 use serde::Deserialize;
 use serde::de::{DeserializeOwned, Error as _};
 
-use crate::DynamicsError;
-use crate::robot::{InertiaSpec, RobotError, RobotSpec};
+use crate::error::RobotError;
+use crate::robot::{InertiaSpec, RobotSpec};
 
 /// Smallest mass accepted, kg (a milligram: a body lighter than that is a typo).
 pub const MIN_MASS: f64 = 1e-6;
@@ -234,19 +234,12 @@ pub(crate) fn check_physical(spec: &RobotSpec) -> Result<(), RobotError> {
     Ok(())
 }
 
-/// An intermediate result that must be finite.
-pub(crate) fn finite_result(v: &Vector6<f64>, what: &'static str) -> Result<(), DynamicsError> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(DynamicsError::OutOfRange { what })
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use nalgebra::Vector6;
+
     use crate::Robot;
+    use crate::error::DynamicsError;
 
     const PRINTED: &str = include_str!("../../../data/robots/chapter-as-printed.json");
 
