@@ -29,6 +29,7 @@ mod bodies;
 mod error;
 mod interference;
 mod joints;
+mod json;
 mod kinematics;
 mod model;
 mod path_point;
@@ -50,6 +51,7 @@ pub use joints::{
     PlatformJoint, PlatformJointSpec, SCREEN_MIN_HORIZONTAL, SCREEN_SLACK, UNIT_TOLERANCE,
     angle_between,
 };
+pub use json::parse_json_with_path;
 pub use kinematics::{DEFAULT_SINGULARITY_RCOND, Kinematics, LegGeometry};
 pub use model::{InverseDynamics, TaskSpaceDynamics};
 pub use path_point::PathPointDynamics;
@@ -58,6 +60,4 @@ pub use robot::{
     UpperSegmentSpec,
 };
 pub use simulate::{State, rk4_step, simulate};
-pub use validate::{
-    MAX_ABS_COORDINATE, MAX_GRAVITY, MAX_INERTIA, MAX_MASS, MIN_MASS, parse_json_with_path,
-};
+pub use validate::{MAX_ABS_COORDINATE, MAX_GRAVITY, MAX_INERTIA, MAX_MASS, MIN_MASS};

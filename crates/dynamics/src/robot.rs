@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::Kinematics;
 use crate::error::{RobotError, check_finite};
 use crate::joints::{BaseJoint, JointAngles, PlatformJoint};
-use crate::validate::parse_json_with_path;
+use crate::json::parse_json_with_path;
 
 mod spec;
 pub use spec::{InertiaSpec, LegSpec, PlatformSpec, RobotSpec, SegmentSpec, UpperSegmentSpec};

@@ -1,4 +1,4 @@
-//! Reading robot files with messages that say where and what, and the physical sanity
+//! The inertia reader's message for a value of the wrong shape, and the physical sanity
 //! checks on top of the structural ones in `robot.rs`: magnitudes a real machine can have
 //! and inertias a rigid body can have.
 //!
@@ -8,8 +8,6 @@
 //! them no product the model forms comes near `f64` overflow.
 
 use nalgebra::Vector3;
-use serde::Deserialize;
-use serde::de::{DeserializeOwned, Error as _};
 
 use crate::error::RobotError;
 use crate::robot::{InertiaSpec, RobotSpec};
@@ -24,56 +22,6 @@ pub const MAX_ABS_COORDINATE: f64 = 1e3;
 pub const MAX_INERTIA: f64 = 1e8;
 /// Largest gravity accepted, m/s² (about 100 g).
 pub const MAX_GRAVITY: f64 = 1e3;
-
-/// Parse JSON text, skipping a UTF-8 byte-order mark; on failure return where in the
-/// document it failed (`legs[2].lower.inertia`, `None` at the top level) with the error.
-///
-/// # Errors
-/// The place and the `serde_json` error.
-pub fn parse_json_with_path<T: DeserializeOwned>(
-    text: &str,
-) -> Result<T, (Option<String>, serde_json::Error)> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut de = serde_json::Deserializer::from_str(text);
-    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        let path = (path != ".").then_some(path);
-        (path, e.into_inner())
-    })?;
-    de.end().map_err(|e| (None, e))?;
-    Ok(value)
-}
-
-/// Deserialize exactly `N` numbers, saying how many there were otherwise (serde's own
-/// message for too many is "trailing characters").
-pub(crate) fn exact<'de, D, const N: usize>(d: D) -> Result<[f64; N], D::Error>
-where
-    D: serde::Deserializer<'de>,
-{
-    let v = Vec::<f64>::deserialize(d)?;
-    let n = v.len();
-    v.try_into()
-        .map_err(|_| D::Error::custom(format!("expected {N} numbers, got {n}")))
-}
-
-/// Deserialize a list of `[x, y, z]` points, naming a point of the wrong length.
-pub(crate) fn exact_points<'de, D>(d: D) -> Result<Vec<[f64; 3]>, D::Error>
-where
-    D: serde::Deserializer<'de>,
-{
-    let v = Vec::<Vec<f64>>::deserialize(d)?;
-    v.into_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let n = p.len();
-            p.try_into().map_err(|_| {
-                D::Error::custom(format!(
-                    "point [{i}]: expected 3 numbers [x, y, z], got {n}"
-                ))
-            })
-        })
-        .collect()
-}
 
 fn shape(v: &serde_json::Value) -> String {
     use serde_json::Value;

@@ -42,7 +42,7 @@ pub struct SegmentSpec {
     /// Mass, kg.
     pub mass: f64,
     /// Centre of gravity from the base (universal) joint, leg frame, m.
-    #[serde(deserialize_with = "crate::validate::exact")]
+    #[serde(deserialize_with = "crate::json::exact")]
     pub com: [f64; 3],
     /// Inertia about its centre of gravity, leg frame, kg·m².
     pub inertia: InertiaSpec,
@@ -62,7 +62,7 @@ pub struct UpperSegmentSpec {
     /// Mass, kg.
     pub mass: f64,
     /// Centre of gravity from the segment's own origin `A_i2`, leg frame, m.
-    #[serde(deserialize_with = "crate::validate::exact")]
+    #[serde(deserialize_with = "crate::json::exact")]
     pub com: [f64; 3],
     /// Inertia about its centre of gravity, leg frame, kg·m².
     pub inertia: InertiaSpec,
@@ -102,18 +102,18 @@ pub struct RobotSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// Base joint centres `a_i` in the N frame, m (six).
-    #[serde(deserialize_with = "crate::validate::exact_points")]
+    #[serde(deserialize_with = "crate::json::exact_points")]
     pub base_points: Vec<[f64; 3]>,
     /// Platform joint centres `b_i` in the B frame (origin at the platform's centre of
     /// gravity), m (six).
-    #[serde(deserialize_with = "crate::validate::exact_points")]
+    #[serde(deserialize_with = "crate::json::exact_points")]
     pub platform_points: Vec<[f64; 3]>,
     /// The moving platform.
     pub platform: PlatformSpec,
     /// The six legs.
     pub legs: Vec<LegSpec>,
     /// Gravity vector in the N frame, m/s².
-    #[serde(deserialize_with = "crate::validate::exact")]
+    #[serde(deserialize_with = "crate::json::exact")]
     pub gravity: [f64; 3],
     /// How the legs' spin about their own axes is modelled; default
     /// `"universal_joint"` (exact), `"neglected"` is the chapter's Eq. 7.
