@@ -6,7 +6,7 @@
 use actuator::{Actuator, ActuatorSpec};
 
 use crate::error::RobotError;
-use crate::robot::RobotSpec;
+use crate::spec::RobotSpec;
 
 /// One validated actuator per leg, or `None` when the file gives no actuator data.
 ///

@@ -1,6 +1,8 @@
 //! Passive joints: how each leg's base universal joint is mounted (its fixed first axis and
 //! its neutral direction), the platform spherical joints' neutral directions, their limits,
-//! and the joint angles at a pose.
+//! and the joint angles at a pose. It validates the robot file's [`BaseJointSpec`] and
+//! [`PlatformJointSpec`] (`spec.rs`) into [`BaseJoint`] and [`PlatformJoint`], and gives
+//! their cheap, conservative screens.
 //!
 //! The base joint's first axis `a_i` (N frame) is fixed to the base; the second axis turns
 //! about it and is perpendicular to `a_i` and to the leg. With a fixed rotation `Q_i`
@@ -12,9 +14,9 @@
 //! the identity and is never multiplied, so such files compute bit for bit as before.
 
 use nalgebra::{Matrix3, Vector3};
-use serde::{Deserialize, Serialize};
 
 use crate::error::{RobotError, check_finite};
+use crate::spec::{BaseJointSpec, PlatformJointSpec};
 
 /// Tolerance on `|‖v‖ − 1|` of a direction in a file. Directions are normalised after the
 /// check, so a vector printed with four decimals (`[0.7071, 0.7071, 0]`, off by 1e-5) is
@@ -24,39 +26,6 @@ pub const UNIT_TOLERANCE: f64 = 1e-3;
 /// Smallest angle, rad, between a neutral direction and its joint's first axis (either
 /// sense): closer than this the neutral pose is the joint's lock itself.
 pub const MIN_LOCK_DISTANCE: f64 = 1e-3;
-
-/// The base universal joint of a leg in a robot file (every key optional).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BaseJointSpec {
-    /// Unit vector in N: the joint's fixed first axis. Default `[0, 0, 1]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub first_axis: Option<[f64; 3]>,
-    /// Unit vector in N: the leg's direction (base joint → platform joint) at zero bend;
-    /// not along the first axis. Needed by the limits.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub neutral: Option<[f64; 3]>,
-    /// Largest angle between the leg and `neutral`, rad, in (0, π).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_bend: Option<f64>,
-    /// Largest `|Δα|`, `|Δβ|` of the joint's two angles from their values at `neutral`
-    /// (about the first axis, about the second axis), rad, each in (0, π).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_angles: Option<[f64; 2]>,
-}
-
-/// The platform spherical joint of a leg in a robot file.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlatformJointSpec {
-    /// Unit vector in B: the leg's direction (base → platform joint) seen in the platform
-    /// frame at zero cone angle. Needed by `max_cone`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub neutral: Option<[f64; 3]>,
-    /// Largest angle between `R_Bᵀ u_i` and `neutral`, rad, in (0, π).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_cone: Option<f64>,
-}
 
 /// A validated base universal joint.
 #[derive(Debug, Clone, PartialEq)]

@@ -35,6 +35,7 @@ mod model;
 mod path_point;
 mod robot;
 mod simulate;
+mod spec;
 mod validate;
 
 pub use actuation::full_spec as actuator_spec_of;
@@ -47,17 +48,17 @@ pub use interference::{
     segment_distance_squared,
 };
 pub use joints::{
-    BaseJoint, BaseJointScreen, BaseJointSpec, ConeScreen, JointAngles, MIN_LOCK_DISTANCE,
-    PlatformJoint, PlatformJointSpec, SCREEN_MIN_HORIZONTAL, SCREEN_SLACK, UNIT_TOLERANCE,
-    angle_between,
+    BaseJoint, BaseJointScreen, ConeScreen, JointAngles, MIN_LOCK_DISTANCE, PlatformJoint,
+    SCREEN_MIN_HORIZONTAL, SCREEN_SLACK, UNIT_TOLERANCE, angle_between,
 };
 pub use json::parse_json_with_path;
 pub use kinematics::{DEFAULT_SINGULARITY_RCOND, Kinematics, LegGeometry};
 pub use model::{InverseDynamics, TaskSpaceDynamics};
 pub use path_point::PathPointDynamics;
-pub use robot::{
-    InertiaSpec, Leg, LegSpec, LegSpin, PlatformSpec, Robot, RobotSpec, Segment, SegmentSpec,
-    UpperSegmentSpec,
-};
+pub use robot::{Leg, Robot, Segment};
 pub use simulate::{State, rk4_step, simulate};
+pub use spec::{
+    BaseJointSpec, InertiaSpec, LegSpec, LegSpin, PlatformJointSpec, PlatformSpec, RobotSpec,
+    SegmentSpec, UpperSegmentSpec,
+};
 pub use validate::{MAX_ABS_COORDINATE, MAX_GRAVITY, MAX_INERTIA, MAX_MASS, MIN_MASS};

@@ -2,15 +2,12 @@ use std::path::Path;
 
 use geometry::skew;
 use nalgebra::{Matrix3, Vector3};
-use serde::{Deserialize, Serialize};
 
 use crate::Kinematics;
 use crate::error::{RobotError, check_finite};
 use crate::joints::{BaseJoint, JointAngles, PlatformJoint};
 use crate::json::parse_json_with_path;
-
-mod spec;
-pub use spec::{InertiaSpec, LegSpec, PlatformSpec, RobotSpec, SegmentSpec, UpperSegmentSpec};
+use crate::spec::{InertiaSpec, LegSpin, RobotSpec};
 
 /// A rigid segment of a leg, validated, with derived inertias.
 #[derive(Debug, Clone, PartialEq)]
@@ -90,27 +87,6 @@ impl LegConstants {
             h: m2 * upper.com.cross(&s),
             c0: lower.mass * lower.com + m2 * upper.com,
         }
-    }
-}
-
-/// How the legs' rotation about their own axes is modelled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LegSpin {
-    /// Exact: each leg frame `R_i = Rz(α) Ry(β)` of the universal joint turns with its
-    /// true angular velocity, which has a spin `σ = −sin β · α̇` about the leg axis. The
-    /// model is then an exact multibody model of the 13 bodies.
-    #[default]
-    UniversalJoint,
-    /// The chapter's Eq. 7: the spin is set to zero (`ω_iᵀ s_i = 0`) in the legs'
-    /// angular velocities and their derivatives. An approximation; see `docs/dynamics.md`.
-    Neglected,
-}
-
-impl LegSpin {
-    /// Whether this is the exact model (the default; robot files may leave it out).
-    pub fn is_universal_joint(&self) -> bool {
-        *self == LegSpin::UniversalJoint
     }
 }
 

@@ -1,6 +1,6 @@
-//! The inertia reader's message for a value of the wrong shape, and the physical sanity
-//! checks on top of the structural ones in `robot.rs`: magnitudes a real machine can have
-//! and inertias a rigid body can have.
+//! The physical sanity checks of a robot file's [`RobotSpec`], on top of the structural
+//! ones in `robot.rs`: magnitudes a real machine can have and inertias a rigid body can
+//! have.
 //!
 //! Bounds (documented in the README): masses in `[MIN_MASS, MAX_MASS]`, coordinates and
 //! lengths within `MAX_ABS_COORDINATE` m, principal moments of inertia at most
@@ -10,7 +10,7 @@
 use nalgebra::Vector3;
 
 use crate::error::RobotError;
-use crate::robot::{InertiaSpec, RobotSpec};
+use crate::spec::{InertiaSpec, RobotSpec};
 
 /// Smallest mass accepted, kg (a milligram: a body lighter than that is a typo).
 pub const MIN_MASS: f64 = 1e-6;
@@ -22,60 +22,6 @@ pub const MAX_ABS_COORDINATE: f64 = 1e3;
 pub const MAX_INERTIA: f64 = 1e8;
 /// Largest gravity accepted, m/s² (about 100 g).
 pub const MAX_GRAVITY: f64 = 1e3;
-
-fn shape(v: &serde_json::Value) -> String {
-    use serde_json::Value;
-    match v {
-        Value::Null => "null".into(),
-        Value::Bool(_) => "a boolean".into(),
-        Value::Number(_) => "a single number".into(),
-        Value::String(_) => "a string".into(),
-        Value::Object(_) => "an object".into(),
-        Value::Array(rows) if rows.iter().all(Value::is_number) => {
-            format!("a list of {} numbers", rows.len())
-        }
-        Value::Array(rows) if rows.iter().all(Value::is_array) => {
-            let lens: Vec<usize> = rows
-                .iter()
-                .map(|r| r.as_array().map_or(0, Vec::len))
-                .collect();
-            if lens.iter().all(|&l| l == lens[0]) && !lens.is_empty() {
-                format!("a {}×{} matrix", rows.len(), lens[0])
-            } else {
-                format!("rows of lengths {lens:?}")
-            }
-        }
-        Value::Array(_) => "a list mixing numbers and other values".into(),
-    }
-}
-
-impl TryFrom<serde_json::Value> for InertiaSpec {
-    type Error = String;
-
-    fn try_from(v: serde_json::Value) -> Result<Self, String> {
-        let numbers = |row: &serde_json::Value| -> Option<[f64; 3]> {
-            let row = row.as_array()?;
-            let r: Vec<f64> = row
-                .iter()
-                .map(serde_json::Value::as_f64)
-                .collect::<Option<_>>()?;
-            r.try_into().ok()
-        };
-        if let Some(d) = numbers(&v) {
-            return Ok(InertiaSpec::Diagonal(d));
-        }
-        if let Some(rows) = v.as_array().filter(|r| r.len() == 3) {
-            if let Some(m) = rows.iter().map(numbers).collect::<Option<Vec<_>>>() {
-                return Ok(InertiaSpec::Full([m[0], m[1], m[2]]));
-            }
-        }
-        Err(format!(
-            "inertia must be the principal moments [Ixx, Iyy, Izz] or a 3×3 matrix \
-             [[..], [..], [..]], got {}",
-            shape(&v)
-        ))
-    }
-}
 
 fn out_of_range(field: &str, problem: String) -> RobotError {
     RobotError::OutOfRange {
