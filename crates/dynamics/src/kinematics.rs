@@ -1,6 +1,7 @@
 use geometry::{c_l, c_l_dot, rotation_zyx, universal_joint_frame_matrix};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
+use crate::joints::JointAngles;
 use crate::{DynamicsError, LegSpin, Robot};
 
 /// Default threshold on the LU pivot ratio of `Jacob` below which it is treated as
@@ -280,5 +281,20 @@ impl Robot {
             };
         }
         Ok(())
+    }
+
+    /// The joint angles of every leg at the pose of `kin` (see [`JointAngles`]).
+    pub fn joint_angles(&self, kin: &Kinematics) -> [JointAngles; 6] {
+        std::array::from_fn(|i| {
+            let u = kin.legs[i].unit;
+            let base = self.legs[i].base_joint.angles(&u);
+            JointAngles {
+                bend: base.map(|b| b.0),
+                angles: base.map(|b| b.1),
+                cone: self.legs[i]
+                    .platform_joint
+                    .cone(&(kin.rotation.transpose() * u)),
+            }
+        })
     }
 }

@@ -3,9 +3,8 @@ use std::path::Path;
 use geometry::skew;
 use nalgebra::{Matrix3, Vector3};
 
-use crate::Kinematics;
 use crate::error::{RobotError, check_finite};
-use crate::joints::{BaseJoint, JointAngles, PlatformJoint};
+use crate::joints::{BaseJoint, PlatformJoint};
 use crate::json::parse_json_with_path;
 use crate::spec::{InertiaSpec, LegSpin, RobotSpec};
 
@@ -324,21 +323,6 @@ impl Robot {
         self.legs
             .iter()
             .any(|l| l.base_joint.is_limited() || l.platform_joint.max_cone.is_some())
-    }
-
-    /// The joint angles of every leg at the pose of `kin` (see [`JointAngles`]).
-    pub fn joint_angles(&self, kin: &Kinematics) -> [JointAngles; 6] {
-        std::array::from_fn(|i| {
-            let u = kin.legs[i].unit;
-            let base = self.legs[i].base_joint.angles(&u);
-            JointAngles {
-                bend: base.map(|b| b.0),
-                angles: base.map(|b| b.1),
-                cone: self.legs[i]
-                    .platform_joint
-                    .cone(&(kin.rotation.transpose() * u)),
-            }
-        })
     }
 }
 
