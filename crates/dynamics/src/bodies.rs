@@ -1,6 +1,7 @@
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-use crate::{DynamicsError, Robot};
+use crate::error::DynamicsError;
+use crate::robot::Robot;
 
 /// Which rigid body of the 13-body chain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -20,7 +20,8 @@
 
 use nalgebra::Vector3;
 
-use crate::{Kinematics, Robot};
+use crate::kinematics::Kinematics;
+use crate::robot::Robot;
 
 /// The 15 pairs `(i, j)`, `i < j`, of legs (0-based), in the order
 /// [`Robot::leg_clearances`] returns them.
@@ -130,7 +131,7 @@ fn squared_distance(
 /// Absolute slack, m, of the whole-leg lower bound in [`Robot::leg_clearances_below`]:
 /// it covers the round-off between a capsule's computed ends and the leg's own segment
 /// and of the sums and roots of lengths, all below 1e-12 m for coordinates within
-/// [`crate::MAX_ABS_COORDINATE`] (1 km); 1 nm is far above that and far below any
+/// `MAX_ABS_COORDINATE` (1 km, `validate.rs`); 1 nm is far above that and far below any
 /// clearance that matters.
 pub const CLEARANCE_BOUND_SLACK: f64 = 1e-9;
 

@@ -1,8 +1,10 @@
 use geometry::{c_l, c_l_dot, rotation_zyx, universal_joint_frame_matrix};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
+use crate::error::DynamicsError;
 use crate::joints::JointAngles;
-use crate::{DynamicsError, LegSpin, Robot};
+use crate::robot::Robot;
+use crate::spec::LegSpin;
 
 /// Default threshold on the LU pivot ratio of `Jacob` below which it is treated as
 /// singular. At 1e-12 the solve loses all but about four of its sixteen digits.

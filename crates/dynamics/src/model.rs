@@ -1,9 +1,11 @@
 use geometry::skew;
 use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix, Vector3, Vector4, Vector6};
 
-use crate::error::finite_result;
-use crate::kinematics::{Kinematics, LegMotion, PlatformMotion, check_finite, stack};
-use crate::{DEFAULT_SINGULARITY_RCOND, DynamicsError, Leg, Robot};
+use crate::error::{DynamicsError, finite_result};
+use crate::kinematics::{
+    DEFAULT_SINGULARITY_RCOND, Kinematics, LegMotion, PlatformMotion, check_finite, stack,
+};
+use crate::robot::{Leg, Robot};
 
 /// The task-space matrices of Eq. 12 at a state `(x, ẋ)`:
 /// `M_p ẍ + D_p ẋ + G_p = f_p`.

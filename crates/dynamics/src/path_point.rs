@@ -16,9 +16,10 @@
 
 use nalgebra::Vector6;
 
+use crate::error::DynamicsError;
 use crate::kinematics::{Kinematics, check_finite};
-use crate::model::solve_forces_for;
-use crate::{DynamicsError, InverseDynamics, Robot};
+use crate::model::{InverseDynamics, solve_forces_for};
+use crate::robot::Robot;
 
 /// [`Robot::path_point_dynamics`]: the three inverse dynamics at one path point.
 #[derive(Debug, Clone, Copy, PartialEq)]

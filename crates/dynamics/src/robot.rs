@@ -3,10 +3,12 @@ use std::path::Path;
 use geometry::skew;
 use nalgebra::{Matrix3, Vector3};
 
+use crate::actuation::resolve;
 use crate::error::{RobotError, check_finite};
 use crate::joints::{BaseJoint, PlatformJoint};
 use crate::json::parse_json_with_path;
 use crate::spec::{InertiaSpec, LegSpin, RobotSpec};
+use crate::validate::check_physical;
 
 /// A rigid segment of a leg, validated, with derived inertias.
 #[derive(Debug, Clone, PartialEq)]
@@ -225,8 +227,8 @@ impl Robot {
             });
         }
         check_finite("gravity", &spec.gravity)?;
-        crate::validate::check_physical(&spec)?;
-        let actuators = crate::actuation::resolve(&spec)?;
+        check_physical(&spec)?;
+        let actuators = resolve(&spec)?;
         let legs: [Leg; 6] = legs.try_into().expect("six legs checked above");
         Ok(Self {
             base,

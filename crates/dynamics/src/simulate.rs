@@ -1,6 +1,7 @@
 use nalgebra::Vector6;
 
-use crate::{DynamicsError, Robot};
+use crate::error::DynamicsError;
+use crate::robot::Robot;
 
 /// A task-space state `(x, ẋ)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
