@@ -2,6 +2,9 @@
 //! `legs[i].actuator` overrides (field by field), validated into one
 //! [`actuator::Actuator`] per leg. Absent everywhere = the ideal force source of the
 //! chapter (no actuator model).
+//!
+//! Architecture Invariant: actuation resolves a spec and knows nothing of the resolved
+//! robot; it imports only `error` and `spec` (`robot.rs` calls it).
 
 use actuator::{Actuator, ActuatorSpec};
 

@@ -1,3 +1,7 @@
+//! The 13 rigid bodies (platform, lower and upper segment of each leg) at a pose, with
+//! their masses, centres of gravity, rotations and inertias: what an independent
+//! body-by-body energy computation (and the potential energy) needs.
+
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::error::DynamicsError;

@@ -12,6 +12,9 @@
 //! change `R_i` (its y axis is `a_i × u_i / |a_i × u_i|` whatever `e_1` is), so only `a_i`
 //! matters for the dynamics. Without a `first_axis` (or with exactly `[0, 0, 1]`) `Q_i` is
 //! the identity and is never multiplied, so such files compute bit for bit as before.
+//!
+//! Architecture Invariant: joints validate a spec and know nothing of the resolved robot;
+//! they import only `error` and `spec` (`robot.rs` builds each leg's joints from them).
 
 use nalgebra::{Matrix3, Vector3};
 

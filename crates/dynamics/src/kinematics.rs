@@ -1,3 +1,11 @@
+//! Kinematics of a pose: the leg vectors from the loop closure (Eq. 2), lengths, strokes
+//! and universal-joint leg frames, `Jacob` (Eq. 11) in [`Kinematics`], the joint angles
+//! at a pose, and the velocity-level leg motion (leg rates, Eq. 8; leg angular velocities,
+//! Eq. 9, with or without the spin) that the dynamics build on.
+//!
+//! Architecture Invariant: kinematics knows nothing of the dynamics built on it (`model`,
+//! `path_point`) nor of the leg capsules (`interference`).
+
 use geometry::{c_l, c_l_dot, rotation_zyx, universal_joint_frame_matrix};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 

@@ -23,6 +23,24 @@
 //! // At rest the legs carry the weight; the forces are finite.
 //! assert!(id.forces.iter().all(|f| f.is_finite()));
 //! ```
+//!
+//! # Module layers
+//!
+//! The modules form layers, bottom to top; a module imports only from its own layer or
+//! the ones below (declared in `Cargo.toml` under `[package.metadata.layers]`, checked by
+//! `cargo xtask layers`). Every module names the module that defines what it uses, never
+//! the crate root; the root only re-exports.
+//!
+//! | layer | modules | what they hold |
+//! |---|---|---|
+//! | 1 | `error`, `json` | [`DynamicsError`], [`RobotError`] and the finite checks; the JSON readers that say where a file is wrong |
+//! | 2 | `spec` | the robot file's serde types: [`RobotSpec`] and its parts, [`LegSpin`], the joint specs |
+//! | 3 | `joints`, `validate`, `actuation` | a spec's pieces validated: the joints and their screens, the physical bounds, one actuator per leg |
+//! | 4 | `robot` | the validated [`Robot`] built from a spec by the layers below |
+//! | 5 | `kinematics` | [`Kinematics`] of a pose (leg vectors, frames, `Jacob`), joint angles, leg motion |
+//! | 6 | `bodies`, `interference` | the 13 bodies at a pose; leg capsules and clearances |
+//! | 7 | `model` | `M_p`, `D_p`, `G_p`, inverse and forward dynamics |
+//! | 8 | `path_point`, `simulate` | the three inverse dynamics of a path point; RK4 integration |
 
 mod actuation;
 mod bodies;

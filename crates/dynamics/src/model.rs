@@ -1,3 +1,6 @@
+//! The task-space dynamics: `M_p`, `D_p`, `G_p` (Eq. 12, Appendix), the allocation-free
+//! inverse dynamics (Eq. 13) with its unrolled LU solve, forward dynamics, potential energy.
+
 use geometry::skew;
 use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix, Vector3, Vector4, Vector6};
 

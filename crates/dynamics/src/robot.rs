@@ -1,3 +1,13 @@
+//! The validated robot: [`Robot`] with its [`Leg`]s and [`Segment`]s (parallel-axis
+//! inertias and the stroke-independent leg constants of the hot path), built from a
+//! [`RobotSpec`] by the structural checks here (finite, positive, symmetric positive
+//! definite, six distinct points), then the joints (`joints.rs`), the physical bounds
+//! (`validate.rs`) and the actuators (`actuation.rs`); read from JSON text or a file.
+//!
+//! Architecture Invariant: robot.rs knows nothing of kinematics or dynamics; those are
+//! `impl Robot` blocks in the modules above it (`kinematics`, `bodies`, `interference`,
+//! `model`, `path_point`).
+
 use std::path::Path;
 
 use geometry::skew;

@@ -1,3 +1,6 @@
+//! Forward simulation: a task-space [`State`], one classical fixed-step RK4 step of the
+//! forward dynamics ([`rk4_step`]) and the integration of many ([`simulate`]).
+
 use nalgebra::Vector6;
 
 use crate::error::DynamicsError;

@@ -6,6 +6,9 @@
 //! lengths within `MAX_ABS_COORDINATE` m, principal moments of inertia at most
 //! `MAX_INERTIA` and satisfying the triangle inequality, `|g| <= MAX_GRAVITY`. Within
 //! them no product the model forms comes near `f64` overflow.
+//!
+//! Architecture Invariant: validation checks a spec and knows nothing of the resolved
+//! robot; it imports only `error` and `spec` (`robot.rs` calls it).
 
 use nalgebra::Vector3;
 
