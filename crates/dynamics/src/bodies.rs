@@ -1,6 +1,11 @@
+//! The 13 rigid bodies (platform, lower and upper segment of each leg) at a pose, with
+//! their masses, centres of gravity, rotations and inertias: what an independent
+//! body-by-body energy computation (and the potential energy) needs.
+
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-use crate::{DynamicsError, Robot};
+use crate::error::DynamicsError;
+use crate::robot::Robot;
 
 /// Which rigid body of the 13-body chain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

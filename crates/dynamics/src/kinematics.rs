@@ -1,7 +1,18 @@
+//! Kinematics of a pose: the leg vectors from the loop closure (Eq. 2), lengths, strokes
+//! and universal-joint leg frames, `Jacob` (Eq. 11) in [`Kinematics`], the joint angles
+//! at a pose, and the velocity-level leg motion (leg rates, Eq. 8; leg angular velocities,
+//! Eq. 9, with or without the spin) that the dynamics build on.
+//!
+//! Architecture Invariant: kinematics knows nothing of the dynamics built on it (`model`,
+//! `path_point`) nor of the leg capsules (`interference`).
+
 use geometry::{c_l, c_l_dot, rotation_zyx, universal_joint_frame_matrix};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
-use crate::{DynamicsError, LegSpin, Robot};
+use crate::error::DynamicsError;
+use crate::joints::JointAngles;
+use crate::robot::Robot;
+use crate::spec::LegSpin;
 
 /// Default threshold on the LU pivot ratio of `Jacob` below which it is treated as
 /// singular. At 1e-12 the solve loses all but about four of its sixteen digits.
@@ -280,5 +291,20 @@ impl Robot {
             };
         }
         Ok(())
+    }
+
+    /// The joint angles of every leg at the pose of `kin` (see [`JointAngles`]).
+    pub fn joint_angles(&self, kin: &Kinematics) -> [JointAngles; 6] {
+        std::array::from_fn(|i| {
+            let u = kin.legs[i].unit;
+            let base = self.legs[i].base_joint.angles(&u);
+            JointAngles {
+                bend: base.map(|b| b.0),
+                angles: base.map(|b| b.1),
+                cone: self.legs[i]
+                    .platform_joint
+                    .cone(&(kin.rotation.transpose() * u)),
+            }
+        })
     }
 }

@@ -23,41 +23,60 @@
 //! // At rest the legs carry the weight; the forces are finite.
 //! assert!(id.forces.iter().all(|f| f.is_finite()));
 //! ```
+//!
+//! # Module layers
+//!
+//! The modules form layers, bottom to top; a module imports only from its own layer or
+//! the ones below (declared in `Cargo.toml` under `[package.metadata.layers]`, checked by
+//! `cargo xtask layers`). Every module names the module that defines what it uses, never
+//! the crate root; the root only re-exports.
+//!
+//! | layer | modules | what they hold |
+//! |---|---|---|
+//! | 1 | `error`, `json` | [`DynamicsError`], [`RobotError`] and the finite checks; the JSON readers that say where a file is wrong |
+//! | 2 | `spec` | the robot file's serde types: [`RobotSpec`] and its parts, [`LegSpin`], the joint specs |
+//! | 3 | `joints`, `validate`, `actuation` | a spec's pieces validated: the joints and their screens, the physical bounds, one actuator per leg |
+//! | 4 | `robot` | the validated [`Robot`] built from a spec by the layers below |
+//! | 5 | `kinematics` | [`Kinematics`] of a pose (leg vectors, frames, `Jacob`), joint angles, leg motion |
+//! | 6 | `bodies`, `interference` | the 13 bodies at a pose; leg capsules and clearances |
+//! | 7 | `model` | `M_p`, `D_p`, `G_p`, inverse and forward dynamics |
+//! | 8 | `path_point`, `simulate` | the three inverse dynamics of a path point; RK4 integration |
 
 mod actuation;
 mod bodies;
 mod error;
 mod interference;
 mod joints;
+mod json;
 mod kinematics;
 mod model;
 mod path_point;
 mod robot;
 mod simulate;
+mod spec;
 mod validate;
 
 pub use actuation::full_spec as actuator_spec_of;
 pub use actuator;
 pub use bodies::{Body, BodyKind};
-pub use error::DynamicsError;
+pub use error::{DynamicsError, RobotError};
 pub use geometry::nalgebra;
 pub use interference::{
     CLEARANCE_BOUND_SLACK, Capsule, ClearanceCache, LEG_PAIRS, segment_distance,
     segment_distance_squared,
 };
 pub use joints::{
-    BaseJoint, BaseJointScreen, BaseJointSpec, ConeScreen, JointAngles, MIN_LOCK_DISTANCE,
-    PlatformJoint, PlatformJointSpec, SCREEN_MIN_HORIZONTAL, SCREEN_SLACK, UNIT_TOLERANCE,
-    angle_between,
+    BaseJoint, BaseJointScreen, ConeScreen, JointAngles, MIN_LOCK_DISTANCE, PlatformJoint,
+    SCREEN_MIN_HORIZONTAL, SCREEN_SLACK, UNIT_TOLERANCE, angle_between,
 };
+pub use json::parse_json_with_path;
 pub use kinematics::{DEFAULT_SINGULARITY_RCOND, Kinematics, LegGeometry};
 pub use model::{InverseDynamics, TaskSpaceDynamics};
 pub use path_point::PathPointDynamics;
-pub use robot::{
-    InertiaSpec, Leg, LegSpec, LegSpin, PlatformSpec, Robot, RobotError, RobotSpec, Segment,
+pub use robot::{Leg, Robot, Segment};
+pub use simulate::{State, rk4_step, simulate};
+pub use spec::{
+    BaseJointSpec, InertiaSpec, LegSpec, LegSpin, PlatformJointSpec, PlatformSpec, RobotSpec,
     SegmentSpec, UpperSegmentSpec,
 };
-pub use simulate::{State, rk4_step, simulate};
-pub use validate::{
-    MAX_ABS_COORDINATE, MAX_GRAVITY, MAX_INERTIA, MAX_MASS, MIN_MASS, parse_json_with_path,
-};
+pub use validate::{MAX_ABS_COORDINATE, MAX_GRAVITY, MAX_INERTIA, MAX_MASS, MIN_MASS};

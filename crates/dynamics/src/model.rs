@@ -1,8 +1,14 @@
+//! The task-space dynamics: `M_p`, `D_p`, `G_p` (Eq. 12, Appendix), the allocation-free
+//! inverse dynamics (Eq. 13) with its unrolled LU solve, forward dynamics, potential energy.
+
 use geometry::skew;
 use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix, Vector3, Vector4, Vector6};
 
-use crate::kinematics::{Kinematics, LegMotion, PlatformMotion, check_finite, stack};
-use crate::{DEFAULT_SINGULARITY_RCOND, DynamicsError, Leg, Robot};
+use crate::error::{DynamicsError, finite_result};
+use crate::kinematics::{
+    DEFAULT_SINGULARITY_RCOND, Kinematics, LegMotion, PlatformMotion, check_finite, stack,
+};
+use crate::robot::{Leg, Robot};
 
 /// The task-space matrices of Eq. 12 at a state `(x, ẋ)`:
 /// `M_p ẍ + D_p ẋ + G_p = f_p`.
@@ -389,8 +395,8 @@ impl Robot {
             rates[i] = ldot;
             accels[i] = lddot;
         }
-        crate::validate::finite_result(&rates, "leg rates")?;
-        crate::validate::finite_result(&accels, "leg accelerations")?;
+        finite_result(&rates, "leg rates")?;
+        finite_result(&accels, "leg accelerations")?;
         Ok(LegWalk {
             wrench: stack(&force, &torque),
             rest: if STATIC {

@@ -1,103 +1,24 @@
+//! The validated robot: [`Robot`] with its [`Leg`]s and [`Segment`]s (parallel-axis
+//! inertias and the stroke-independent leg constants of the hot path), built from a
+//! [`RobotSpec`] by the structural checks here (finite, positive, symmetric positive
+//! definite, six distinct points), then the joints (`joints.rs`), the physical bounds
+//! (`validate.rs`) and the actuators (`actuation.rs`); read from JSON text or a file.
+//!
+//! Architecture Invariant: robot.rs knows nothing of kinematics or dynamics; those are
+//! `impl Robot` blocks in the modules above it (`kinematics`, `bodies`, `interference`,
+//! `model`, `path_point`).
+
 use std::path::Path;
 
 use geometry::skew;
 use nalgebra::{Matrix3, Vector3};
-use serde::{Deserialize, Serialize};
 
-use crate::Kinematics;
-use crate::joints::{BaseJoint, JointAngles, PlatformJoint};
-use crate::validate::parse_json_with_path;
-
-mod spec;
-pub use spec::{InertiaSpec, LegSpec, PlatformSpec, RobotSpec, SegmentSpec, UpperSegmentSpec};
-
-/// Errors from reading or validating a robot description.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum RobotError {
-    /// The file could not be read.
-    #[error("cannot read robot file {path}: {source}")]
-    Io {
-        /// The path.
-        path: String,
-        /// The IO error.
-        source: std::io::Error,
-    },
-    /// The JSON is malformed, has an unknown or missing key, or a value of the wrong type.
-    #[error("robot JSON: {0}")]
-    Parse(#[from] serde_json::Error),
-    /// As [`RobotError::Parse`], at a known place in the file.
-    #[error("robot JSON, `{path}`: {source}")]
-    ParseAt {
-        /// Where, e.g. `legs[2].lower.inertia`.
-        path: String,
-        /// The problem.
-        source: serde_json::Error,
-    },
-    /// A value is outside the range this crate accepts as physical (see the README).
-    #[error("{field}: {problem}")]
-    OutOfRange {
-        /// Field path.
-        field: String,
-        /// The value and the bound it breaks.
-        problem: String,
-    },
-    /// A list has the wrong number of entries.
-    #[error("{field}: expected {expected} entries, got {got}")]
-    WrongCount {
-        /// Field path, e.g. `base_points`.
-        field: String,
-        /// Expected count.
-        expected: usize,
-        /// Actual count.
-        got: usize,
-    },
-    /// A number is NaN or infinite.
-    #[error("{field}: value {value} is not finite")]
-    NonFinite {
-        /// Field path, e.g. `legs[2].upper.com[1]`.
-        field: String,
-        /// The value.
-        value: f64,
-    },
-    /// A mass or length that must be positive is not.
-    #[error("{field}: must be positive, got {value}")]
-    NotPositive {
-        /// Field path.
-        field: String,
-        /// The value.
-        value: f64,
-    },
-    /// An inertia matrix is not symmetric positive definite.
-    #[error("{field}: inertia must be symmetric positive definite ({reason})")]
-    Inertia {
-        /// Field path.
-        field: String,
-        /// Why it failed.
-        reason: String,
-    },
-    /// A joint mounting or limit is invalid (not a unit vector, along the lock, an angle
-    /// out of range, a limit without its neutral direction).
-    #[error("{field}: {problem}")]
-    Joint {
-        /// Field path, e.g. `legs[2].base_joint.first_axis`.
-        field: String,
-        /// What is wrong.
-        problem: String,
-    },
-    /// Two attachment points coincide.
-    #[error("{field}: points {first} and {second} coincide (distance {distance:e} m)")]
-    DuplicatePoint {
-        /// `base_points` or `platform_points`.
-        field: String,
-        /// 1-based index of the first point.
-        first: usize,
-        /// 1-based index of the second point.
-        second: usize,
-        /// Their distance.
-        distance: f64,
-    },
-}
+use crate::actuation::resolve;
+use crate::error::{RobotError, check_finite};
+use crate::joints::{BaseJoint, PlatformJoint};
+use crate::json::parse_json_with_path;
+use crate::spec::{InertiaSpec, LegSpin, RobotSpec};
+use crate::validate::check_physical;
 
 /// A rigid segment of a leg, validated, with derived inertias.
 #[derive(Debug, Clone, PartialEq)]
@@ -180,27 +101,6 @@ impl LegConstants {
     }
 }
 
-/// How the legs' rotation about their own axes is modelled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LegSpin {
-    /// Exact: each leg frame `R_i = Rz(α) Ry(β)` of the universal joint turns with its
-    /// true angular velocity, which has a spin `σ = −sin β · α̇` about the leg axis. The
-    /// model is then an exact multibody model of the 13 bodies.
-    #[default]
-    UniversalJoint,
-    /// The chapter's Eq. 7: the spin is set to zero (`ω_iᵀ s_i = 0`) in the legs'
-    /// angular velocities and their derivatives. An approximation; see `docs/dynamics.md`.
-    Neglected,
-}
-
-impl LegSpin {
-    /// Whether this is the exact model (the default; robot files may leave it out).
-    pub fn is_universal_joint(&self) -> bool {
-        *self == LegSpin::UniversalJoint
-    }
-}
-
 /// A validated 6-UPS robot model. Build it with [`Robot::new`], [`Robot::from_json_str`]
 /// or [`Robot::from_file`].
 #[derive(Debug, Clone, PartialEq)]
@@ -213,20 +113,6 @@ pub struct Robot {
     pub(crate) legs: [Leg; 6],
     pub(crate) gravity: Vector3<f64>,
     pub(crate) actuators: Option<Box<[actuator::Actuator; 6]>>,
-}
-
-pub(crate) fn check_finite(field: &str, values: &[f64]) -> Result<(), RobotError> {
-    for (k, &v) in values.iter().enumerate() {
-        if !v.is_finite() {
-            let field = if values.len() > 1 {
-                format!("{field}[{k}]")
-            } else {
-                field.to_string()
-            };
-            return Err(RobotError::NonFinite { field, value: v });
-        }
-    }
-    Ok(())
 }
 
 fn check_positive(field: &str, v: f64) -> Result<(), RobotError> {
@@ -351,8 +237,8 @@ impl Robot {
             });
         }
         check_finite("gravity", &spec.gravity)?;
-        crate::validate::check_physical(&spec)?;
-        let actuators = crate::actuation::resolve(&spec)?;
+        check_physical(&spec)?;
+        let actuators = resolve(&spec)?;
         let legs: [Leg; 6] = legs.try_into().expect("six legs checked above");
         Ok(Self {
             base,
@@ -449,21 +335,6 @@ impl Robot {
         self.legs
             .iter()
             .any(|l| l.base_joint.is_limited() || l.platform_joint.max_cone.is_some())
-    }
-
-    /// The joint angles of every leg at the pose of `kin` (see [`JointAngles`]).
-    pub fn joint_angles(&self, kin: &Kinematics) -> [JointAngles; 6] {
-        std::array::from_fn(|i| {
-            let u = kin.legs[i].unit;
-            let base = self.legs[i].base_joint.angles(&u);
-            JointAngles {
-                bend: base.map(|b| b.0),
-                angles: base.map(|b| b.1),
-                cone: self.legs[i]
-                    .platform_joint
-                    .cone(&(kin.rotation.transpose() * u)),
-            }
-        })
     }
 }
 

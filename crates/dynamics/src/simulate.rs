@@ -1,6 +1,10 @@
+//! Forward simulation: a task-space [`State`], one classical fixed-step RK4 step of the
+//! forward dynamics ([`rk4_step`]) and the integration of many ([`simulate`]).
+
 use nalgebra::Vector6;
 
-use crate::{DynamicsError, Robot};
+use crate::error::DynamicsError;
+use crate::robot::Robot;
 
 /// A task-space state `(x, ẋ)`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,18 +1,19 @@
-//! Reading robot files with messages that say where and what, and the physical sanity
-//! checks on top of the structural ones in `robot.rs`: magnitudes a real machine can have
-//! and inertias a rigid body can have.
+//! The physical sanity checks of a robot file's [`RobotSpec`], on top of the structural
+//! ones in `robot.rs`: magnitudes a real machine can have and inertias a rigid body can
+//! have.
 //!
 //! Bounds (documented in the README): masses in `[MIN_MASS, MAX_MASS]`, coordinates and
 //! lengths within `MAX_ABS_COORDINATE` m, principal moments of inertia at most
 //! `MAX_INERTIA` and satisfying the triangle inequality, `|g| <= MAX_GRAVITY`. Within
 //! them no product the model forms comes near `f64` overflow.
+//!
+//! Architecture Invariant: validation checks a spec and knows nothing of the resolved
+//! robot; it imports only `error` and `spec` (`robot.rs` calls it).
 
-use nalgebra::{Vector3, Vector6};
-use serde::Deserialize;
-use serde::de::{DeserializeOwned, Error as _};
+use nalgebra::Vector3;
 
-use crate::DynamicsError;
-use crate::robot::{InertiaSpec, RobotError, RobotSpec};
+use crate::error::RobotError;
+use crate::spec::{InertiaSpec, RobotSpec};
 
 /// Smallest mass accepted, kg (a milligram: a body lighter than that is a typo).
 pub const MIN_MASS: f64 = 1e-6;
@@ -24,110 +25,6 @@ pub const MAX_ABS_COORDINATE: f64 = 1e3;
 pub const MAX_INERTIA: f64 = 1e8;
 /// Largest gravity accepted, m/s² (about 100 g).
 pub const MAX_GRAVITY: f64 = 1e3;
-
-/// Parse JSON text, skipping a UTF-8 byte-order mark; on failure return where in the
-/// document it failed (`legs[2].lower.inertia`, `None` at the top level) with the error.
-///
-/// # Errors
-/// The place and the `serde_json` error.
-pub fn parse_json_with_path<T: DeserializeOwned>(
-    text: &str,
-) -> Result<T, (Option<String>, serde_json::Error)> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut de = serde_json::Deserializer::from_str(text);
-    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        let path = (path != ".").then_some(path);
-        (path, e.into_inner())
-    })?;
-    de.end().map_err(|e| (None, e))?;
-    Ok(value)
-}
-
-/// Deserialize exactly `N` numbers, saying how many there were otherwise (serde's own
-/// message for too many is "trailing characters").
-pub(crate) fn exact<'de, D, const N: usize>(d: D) -> Result<[f64; N], D::Error>
-where
-    D: serde::Deserializer<'de>,
-{
-    let v = Vec::<f64>::deserialize(d)?;
-    let n = v.len();
-    v.try_into()
-        .map_err(|_| D::Error::custom(format!("expected {N} numbers, got {n}")))
-}
-
-/// Deserialize a list of `[x, y, z]` points, naming a point of the wrong length.
-pub(crate) fn exact_points<'de, D>(d: D) -> Result<Vec<[f64; 3]>, D::Error>
-where
-    D: serde::Deserializer<'de>,
-{
-    let v = Vec::<Vec<f64>>::deserialize(d)?;
-    v.into_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let n = p.len();
-            p.try_into().map_err(|_| {
-                D::Error::custom(format!(
-                    "point [{i}]: expected 3 numbers [x, y, z], got {n}"
-                ))
-            })
-        })
-        .collect()
-}
-
-fn shape(v: &serde_json::Value) -> String {
-    use serde_json::Value;
-    match v {
-        Value::Null => "null".into(),
-        Value::Bool(_) => "a boolean".into(),
-        Value::Number(_) => "a single number".into(),
-        Value::String(_) => "a string".into(),
-        Value::Object(_) => "an object".into(),
-        Value::Array(rows) if rows.iter().all(Value::is_number) => {
-            format!("a list of {} numbers", rows.len())
-        }
-        Value::Array(rows) if rows.iter().all(Value::is_array) => {
-            let lens: Vec<usize> = rows
-                .iter()
-                .map(|r| r.as_array().map_or(0, Vec::len))
-                .collect();
-            if lens.iter().all(|&l| l == lens[0]) && !lens.is_empty() {
-                format!("a {}×{} matrix", rows.len(), lens[0])
-            } else {
-                format!("rows of lengths {lens:?}")
-            }
-        }
-        Value::Array(_) => "a list mixing numbers and other values".into(),
-    }
-}
-
-impl TryFrom<serde_json::Value> for InertiaSpec {
-    type Error = String;
-
-    fn try_from(v: serde_json::Value) -> Result<Self, String> {
-        let numbers = |row: &serde_json::Value| -> Option<[f64; 3]> {
-            let row = row.as_array()?;
-            let r: Vec<f64> = row
-                .iter()
-                .map(serde_json::Value::as_f64)
-                .collect::<Option<_>>()?;
-            r.try_into().ok()
-        };
-        if let Some(d) = numbers(&v) {
-            return Ok(InertiaSpec::Diagonal(d));
-        }
-        if let Some(rows) = v.as_array().filter(|r| r.len() == 3) {
-            if let Some(m) = rows.iter().map(numbers).collect::<Option<Vec<_>>>() {
-                return Ok(InertiaSpec::Full([m[0], m[1], m[2]]));
-            }
-        }
-        Err(format!(
-            "inertia must be the principal moments [Ixx, Iyy, Izz] or a 3×3 matrix \
-             [[..], [..], [..]], got {}",
-            shape(&v)
-        ))
-    }
-}
 
 fn out_of_range(field: &str, problem: String) -> RobotError {
     RobotError::OutOfRange {
@@ -234,19 +131,12 @@ pub(crate) fn check_physical(spec: &RobotSpec) -> Result<(), RobotError> {
     Ok(())
 }
 
-/// An intermediate result that must be finite.
-pub(crate) fn finite_result(v: &Vector6<f64>, what: &'static str) -> Result<(), DynamicsError> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(DynamicsError::OutOfRange { what })
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use nalgebra::Vector6;
+
     use crate::Robot;
+    use crate::error::DynamicsError;
 
     const PRINTED: &str = include_str!("../../../data/robots/chapter-as-printed.json");
 
