@@ -12,6 +12,7 @@ use clap::{Parser, Subcommand};
 mod between;
 mod figures;
 mod json;
+mod layers;
 mod pso_compare;
 mod quality;
 mod signs;
@@ -78,6 +79,18 @@ enum Task {
         #[arg(long, default_value_t = 20)]
         steps: usize,
     },
+    /// Check that every workspace crate's modules form layers: no import cycle of files
+    /// or of sibling modules, the declared `[package.metadata.layers]` order, no path
+    /// naming the crate root, no `crate::`/`super::`/`self::` path outside the `use`
+    /// header (test code excluded). Exits non-zero on any finding.
+    Layers {
+        /// Check only this crate (package or target name; repeatable) [default: all].
+        #[arg(long = "crate", value_name = "NAME")]
+        crates: Vec<String>,
+        /// Also print each crate's top-level module graph with the names each arrow takes.
+        #[arg(long)]
+        graph: bool,
+    },
     /// Run the PSO comparison example of `stewart-pso` (a child `cargo run --release`).
     PsoCompare {
         /// Pass `--quick` to the example.
@@ -135,6 +148,7 @@ fn main() -> ExitCode {
     let result = match cli.task {
         Task::Signs { check } => signs::run(check),
         Task::PsoCompare { quick } => pso_compare::run(quick),
+        Task::Layers { crates, graph } => layers::run(&layers::Options { crates, graph }),
         Task::Between { task, a, b, steps } => {
             between::run(&task, &a, &b, steps).map(|()| ExitCode::SUCCESS)
         }
