@@ -13,40 +13,35 @@
 //! The `stewart` binary is the command-line front end; only it reads and writes files
 //! (besides [`Task::from_file`] and the robot loader).
 
-mod actuation;
-mod atomic;
-mod basins;
+mod base;
 mod check;
-mod constraints;
-mod dominance;
-mod machine;
+mod model;
 mod plan;
-mod problem;
-mod refine;
 pub mod retime;
-mod rounds;
-mod search_settings;
-mod time_scaling;
-mod timing;
-pub mod trajectory;
-mod workspace;
+mod search;
 
-pub use actuation::ActuatorCheck;
-pub use atomic::write_atomic;
-pub use check::{DenseCheck, Extreme, Margins, NEAR_ZERO_DET_FRACTION, check, sample};
-pub use constraints::{DetRefined, refine_det};
-pub use dominance::DominanceReport;
-pub use machine::{
+pub use base::atomic::write_atomic;
+pub use base::error::PlanError;
+pub use base::extreme::{Extreme, NEAR_ZERO_DET_FRACTION};
+pub use base::penalty::{Evaluation, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY, ViolationCounts};
+pub use base::trajectory;
+pub use check::dense::{DenseCheck, Margins, check, sample};
+pub use check::time_scaling::{ScalingLimits, TimeScaling, time_scaling};
+pub use model::actuation::ActuatorCheck;
+pub use model::machine::{
     INTERFERENCE_MARGIN_FACTOR, INTERFERENCE_TOLERANCE, INTERFERENCE_WEIGHT, InterferenceCheck,
     JOINT_LIMIT_WEIGHT, JointWorst, JointsCheck,
 };
-pub use plan::{CostReport, OptimizerReport, Plan, Progress, Summary, plan, plan_with_stop};
-pub use problem::{
-    Evaluation, ON_BOUND_FRACTION, Problem, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY,
-    ViolationCounts,
+pub use model::problem::points::{DetRefined, refine_det};
+pub use model::problem::{ON_BOUND_FRACTION, Problem};
+pub use model::workspace::{ANGLE_GRID, POSITION_GRID};
+pub use plan::dominance::DominanceReport;
+pub use plan::report::{CostReport, OptimizerReport, Plan, Progress, Summary};
+pub use plan::{plan, plan_with_stop};
+pub use search::refine::{BasinReport, RefineReport, SubdivisionReport};
+pub use search::rounds::{
+    LOCAL_BOX_FRACTION, RoundsOutcome, RoundsReport, constraint_rounds, reoptimise,
 };
-pub use refine::{BasinReport, RefineReport, SubdivisionReport};
-pub use rounds::{LOCAL_BOX_FRACTION, RoundsOutcome, RoundsReport, constraint_rounds, reoptimise};
 pub use task::{
     ContinuationSpec, CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS,
     DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, DEFAULT_ITERATIONS,
@@ -60,17 +55,6 @@ pub use task::{
     SwarmSettings, Task, TaskError, TimeOptimalOptions, TimeSpec, TimingSpec,
     WORK_LIMIT_EVALUATIONS, default_optimizer, default_refine,
 };
-pub use time_scaling::{ScalingLimits, TimeScaling, time_scaling};
-pub use workspace::{ANGLE_GRID, POSITION_GRID};
-
-/// Errors of planning.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum PlanError {
-    /// The task is invalid (names the field).
-    #[error(transparent)]
-    Task(#[from] TaskError),
-}
 
 /// Load a task file and its robot, and build the problem.
 ///

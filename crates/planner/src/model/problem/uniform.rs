@@ -69,12 +69,6 @@ impl LegExtremes {
     };
 }
 
-pub(super) fn measured_length(m: LengthMeasure, leg: &LegGeometry) -> f64 {
-    match m {
-        LengthMeasure::Leg => leg.length,
-        LengthMeasure::Stroke => leg.stroke,
-    }
-}
 
 impl Problem {
     /// [`Problem::evaluate`] under the uniform clock `t = s·t_f`, whatever the task's
@@ -234,37 +228,5 @@ impl Problem {
             travel_time,
             violations: v,
         }
-    }
-}
-
-/// Penalty of one violation (Eq. 31), counted into `count` when there is one: `weight`
-/// for the step style, `weight · violation / (1 % of |limit|)` for the graded one; 0 when
-/// `violation <= 0`. Every limit of the planner (node checks, the time-optimal option's
-/// grid, the machine limits) is priced by this one rule.
-pub(crate) fn penalty(
-    style: PenaltyStyle,
-    weight: f64,
-    violation: f64,
-    limit: f64,
-    count: &mut usize,
-) -> f64 {
-    if violation > 0.0 {
-        *count += 1;
-        match style {
-            PenaltyStyle::Step => weight,
-            PenaltyStyle::Graded => weight * violation / (0.01 * limit.abs().max(1e-9)),
-        }
-    } else {
-        0.0
-    }
-}
-
-/// The pseudo-cost the optimisers see: `cost + penalty`, with NaN (a failed quantity
-/// somewhere) made `+∞` so that such a path never wins.
-pub(crate) fn pseudo_cost_of(cost_plus_penalty: f64) -> f64 {
-    if cost_plus_penalty.is_nan() {
-        f64::INFINITY
-    } else {
-        cost_plus_penalty
     }
 }

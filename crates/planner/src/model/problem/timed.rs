@@ -321,11 +321,5 @@ fn integrals(sol: &topp::Solution, points: &[PathPoint], kappa: f64) -> (f64, f6
     (acc.0, acc.1, acc.2, max_f)
 }
 
-mod final_plan;
-mod relaxation;
-#[cfg(test)]
-use final_plan::mixed_timing;
-pub(crate) use final_plan::{Clock, dense_cost, dense_energy, final_rows, rounds_check};
-pub(crate) mod mixed;
 #[cfg(test)]
 mod tests;

@@ -10,21 +10,6 @@ use spline::RestToRestSpline;
 use super::RetimeError;
 use crate::Problem;
 
-/// The leg quantities along the path at one grid point.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct PathPoint {
-    /// Inverse dynamics at rest (`c`, lengths, det).
-    pub(crate) at_rest: InverseDynamics,
-    /// Force coefficient of `s̈`.
-    pub(crate) a: Vector6<f64>,
-    /// Force coefficient of `ṡ²`.
-    pub(crate) b: Vector6<f64>,
-    /// `l'(s)`.
-    pub(crate) dl: Vector6<f64>,
-    /// `l''(s)`.
-    pub(crate) ddl: Vector6<f64>,
-}
-
 /// The path of `decision` in the path parameter (`s ∈ [0, 1]`).
 pub(crate) fn path_of(problem: &Problem, decision: &[f64]) -> RestToRestSpline {
     problem
@@ -81,41 +66,6 @@ pub(crate) fn path_point_with_kinematics(
         ddl: d.moving.accelerations,
         at_rest: d.at_rest,
     })
-}
-
-/// Constraints per grid point: `l̈_1..l̈_6`, then `f_1..f_6`; under
-/// `limits.clock_tolerance` δ > 0 [`TOLERANCE_CONSTRAINTS`] more follow.
-pub(crate) const CONSTRAINTS_PER_POINT: usize = 12;
-
-/// The constraints a clock tolerance adds per grid point: `f_1..f_6` on a clock `1 + δ`
-/// slower, then `f_1..f_6` and `l̈_1..l̈_6` on one `1 + δ` faster.
-pub(crate) const TOLERANCE_CONSTRAINTS: usize = 18;
-
-/// Whether constraint `k` of a grid point's block is a force limit: `f_1..f_6`, and under a
-/// clock tolerance the forces on the slower and the faster clock (the layout of
-/// [`push_constraints`], named by [`constraint_name`]).
-pub(crate) fn is_force_constraint(k: usize) -> bool {
-    (6..24).contains(&k)
-}
-
-/// The name of constraint `k` (for error messages).
-pub(crate) fn constraint_name(k: usize) -> String {
-    match k {
-        0..6 => format!("lddot_max of leg {}", k + 1),
-        6..12 => format!("f_max of leg {}", k - 5),
-        12..18 => format!(
-            "f_max of leg {} on the slower clock of limits.clock_tolerance",
-            k - 11
-        ),
-        18..24 => format!(
-            "f_max of leg {} on the faster clock of limits.clock_tolerance",
-            k - 17
-        ),
-        _ => format!(
-            "lddot_max of leg {} on the faster clock of limits.clock_tolerance",
-            k - 23
-        ),
-    }
 }
 
 /// Append point `pt`'s constraints and speed bound with the limits tightened by `margin`.

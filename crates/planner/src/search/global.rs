@@ -8,6 +8,22 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::StartReport;
 use crate::problem::Problem;
 
+/// One swarm of a multi-start global stage (`optimizer.restarts` of the summary).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StartReport {
+    /// The swarm's seed.
+    pub seed: u64,
+    /// Its best pseudo-cost (before the refinement; under
+    /// `search.continuation.swarm_f_max_factor` priced with the swarms' relaxed `f_max`).
+    pub best: f64,
+    /// Its objective evaluations.
+    pub evaluations: u64,
+    /// Its iterations after the initial swarm.
+    pub iterations: usize,
+    /// Which rule stopped it.
+    pub stop_reason: pso::StopReason,
+}
+
 /// The seed of extra swarm `k` (1, 2, …) of a multi-start global stage: the task seed
 /// plus `k` times the 64-bit golden-ratio constant, a stream unrelated to the global
 /// restart's `seed + 1`.

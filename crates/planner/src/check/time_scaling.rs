@@ -81,13 +81,6 @@ pub fn time_scaling(
     scaling_of(rows, &at_rest, limits)
 }
 
-/// The factors `u = 1/κ²` of the clocks `1 + tol` slower and `1 + tol` faster: what
-/// `limits.clock_tolerance` asks the forces (`f_s + u·(f − f_s)`), the rates (`√u·l̇`) and
-/// the accelerations (`u·l̈`) to keep.
-pub(crate) fn tolerance_clocks(tol: f64) -> [f64; 2] {
-    [(1.0 + tol).powi(-2), (1.0 + tol).powi(2)]
-}
-
 /// [`time_scaling`] with the problem's limits.
 pub(crate) fn of_problem(problem: &crate::Problem, rows: &[EvaluatedRow]) -> Option<TimeScaling> {
     let lim = problem.task().limits;
@@ -99,16 +92,6 @@ pub(crate) fn of_problem(problem: &crate::Problem, rows: &[EvaluatedRow]) -> Opt
     time_scaling(problem.robot(), rows, limits)
 }
 
-/// Give a final dense check its `time_scaling` from the check's own rows, when
-/// [`crate::check()`] did not form it (it does only under a clock tolerance). Called
-/// where a check is final: the plan's (plan.rs) and the public
-/// [`crate::retime::retime`]'s, not by the final timing's own re-timings (the probe for
-/// the rate, the slow-down tries, the mixed cost's candidates), which keep one of theirs.
-pub(crate) fn fill(problem: &crate::Problem, rows: &[EvaluatedRow], check: &mut DenseCheck) {
-    if check.time_scaling.is_none() && problem.task().limits.clock_tolerance <= 0.0 {
-        check.time_scaling = of_problem(problem, rows);
-    }
-}
 
 /// [`time_scaling`] with the forces at rest given (`at_rest[k]` of row `k`).
 fn scaling_of(

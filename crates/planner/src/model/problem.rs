@@ -6,102 +6,37 @@ use dynamics::{LegGeometry, Robot};
 use serde::Serialize;
 use spline::{GridSamples, RestToRestSpline, SampleGrid};
 
-mod evaluate;
-mod shortest_time;
-pub(crate) use shortest_time::UnitNode;
+pub(crate) mod path;
+pub(crate) mod points;
+pub(crate) mod price;
+pub(crate) mod shortest_time;
+pub(crate) mod timed;
+pub(crate) mod uniform;
 
-use crate::PlanError;
+use crate::base::error::PlanError;
 use task::{
     CostSpec, EnergyDefinition, LengthMeasure, Orientation, PenaltyStyle, SearchBox, Task,
     TimeSpec, invalid,
 };
-use evaluate::measured_length;
-pub(crate) use evaluate::{LegExtremes, penalty, pseudo_cost_of};
 
-/// Penalty added per Simpson node at which the inverse dynamics fails (singular `Jacob`,
-/// vertical leg): larger than any feasible cost of the chapter's problems by orders of
-/// magnitude, so a path through a singularity never wins.
-pub const SINGULAR_NODE_PENALTY: f64 = 1e9;
-/// Penalty per integration node where `det(Jacob)` has the opposite sign to the start.
-pub const SIGN_FLIP_NODE_PENALTY: f64 = 1e8;
 /// A decision coordinate within this fraction of its range from a bound is reported
 /// `on_bound` (1e-3: well inside the swarm's final spread, so "pressed against the bound"
 /// rather than "near it by chance").
 pub const ON_BOUND_FRACTION: f64 = 1e-3;
 
-/// Counts of violated (segment, leg) pairs per constraint, and of bad nodes.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
-pub struct ViolationCounts {
-    /// Leg (or stroke) shorter than `l_min`.
-    pub l_min: usize,
-    /// Leg (or stroke) longer than `l_max`.
-    pub l_max: usize,
-    /// `|l̇| > l̇_max`.
-    pub ldot_max: usize,
-    /// `|l̈| > l̈_max`.
-    pub lddot_max: usize,
-    /// `|f| > f_max`.
-    pub f_max: usize,
-    /// Nodes where the inverse dynamics failed (singular).
-    pub singular_nodes: usize,
-    /// Nodes where `det(Jacob)` has the opposite sign to the start's.
-    pub det_sign_flips: usize,
-    /// Paths whose `sign·det(Jacob)` falls below the near-zero threshold of the dense
-    /// check (`check::NEAR_ZERO_DET_FRACTION` of the smaller end value) at a grid point or
-    /// between two, found by golden-section search from the grid's local minima (the
-    /// time-optimal timing's evaluation, `timing.rs`; 0 or 1).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub det_dips: usize,
-    /// Violated (segment, leg) force–speed envelope checks (robots with actuator data).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub envelope: usize,
-    /// Legs whose RMS force exceeds `continuous_force` (robots with actuator data).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub thermal: usize,
-    /// Violated (segment, leg, joint limit) triples (robots with joint limits only).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub joints: usize,
-    /// Violated (segment, pair of legs) interference checks (robots with leg radii only).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub interference: usize,
-    /// Travel time or energy above the uniform-clock plan's (`dominate_uniform` only).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub dominance: usize,
+/// The uniform-clock plan's travel time and energy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Bound {
+    /// The swarm's estimate of its travel time (its decision evaluated at the nodes), s.
+    pub(crate) swarm_t_f: f64,
+    /// The swarm's estimate of its energy (the task's definition), J.
+    pub(crate) swarm_energy: f64,
+    /// Its travel time, s.
+    pub(crate) t_f: f64,
+    /// Its energy on its dense check, J.
+    pub(crate) energy: f64,
 }
 
-fn is_zero(n: &usize) -> bool {
-    *n == 0
-}
-
-impl ViolationCounts {
-    /// No violation at all.
-    pub fn is_clean(&self) -> bool {
-        *self == ViolationCounts::default()
-    }
-}
-
-/// The pseudo-cost of one decision vector and its parts.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Evaluation {
-    /// Pseudo-cost `G` = cost + penalty (what the optimiser minimises).
-    pub pseudo_cost: f64,
-    /// The cost proper (force integral, time, energy or mixed).
-    pub cost: f64,
-    /// Sum of penalties.
-    pub penalty: f64,
-    /// `∫ Σ|f_i| dt`, N·s.
-    pub force_integral: f64,
-    /// `∫ Σ|f_i l̇_i| dt`, J.
-    pub actuator_energy: f64,
-    /// `∫ fᵀ l̇ dt`, J.
-    pub literal_energy: f64,
-    /// Electrical energy with regeneration (robots with actuator data), J.
-    pub electrical_energy: Option<f64>,
-    /// `t_f − t_0`, s.
-    pub travel_time: f64,
-    /// Violations at the Simpson nodes.
-    pub violations: ViolationCounts,
-}
 
 /// A validated planning problem: robot, task, search box and integration grid.
 #[derive(Debug, Clone)]
@@ -555,5 +490,12 @@ impl pso::Objective for Problem {
 
     fn cost(&self, x: &[f64]) -> Result<f64, Self::Error> {
         Ok(self.evaluate(x).pseudo_cost)
+    }
+}
+
+pub(crate) fn measured_length(m: LengthMeasure, leg: &LegGeometry) -> f64 {
+    match m {
+        LengthMeasure::Leg => leg.length,
+        LengthMeasure::Stroke => leg.stroke,
     }
 }

@@ -188,14 +188,6 @@ impl RoundsOutcome {
     }
 }
 
-/// Dense check of a decision on the uniform clock, with the continuous singularity test.
-pub(crate) fn dense_check(problem: &Problem, decision: &[f64]) -> (Vec<EvaluatedRow>, DenseCheck) {
-    let (rows, failed) = sample(problem, decision, problem.task().resolution.check_samples);
-    let mut c = check(problem, &rows, failed);
-    crate::constraints::apply_det_refinement(problem, decision, &mut c);
-    (rows, c)
-}
-
 /// The instants (fractions of the travel time) where a dense check of `clock` found a
 /// limit broken that a constraint point prices: under a timed clock the geometric limits
 /// (its own timing prices the rest), under the uniform clock all of them.
