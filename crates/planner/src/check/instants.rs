@@ -3,9 +3,13 @@
 //! decision with the continuous singularity test ([`dense_check`]).
 
 use crate::base::trajectory::EvaluatedRow;
-use crate::check::dense::{DenseCheck, check, sample};
+use crate::check::dense::DenseCheck;
+use crate::check::dense::check;
+use crate::check::dense::sample;
 use crate::model::problem::Problem;
-use crate::model::problem::points::{PointLimits, refine_det};
+use crate::model::problem::points::PointLimits;
+use crate::model::problem::points::refine_det;
+use task::LengthMeasure;
 
 /// At most this many instants per (limit, leg) from one dense check: the worst local
 /// maxima; later rounds add more if they are still needed.
@@ -146,7 +150,7 @@ pub(crate) fn violating_instants_with(
                     .unwrap_or(0.0)
                     .max(leg.upper_radius.unwrap_or(0.0))
             };
-            let need = crate::INTERFERENCE_MARGIN_FACTOR * m * (radius(i) + radius(j));
+            let need = crate::model::machine::INTERFERENCE_MARGIN_FACTOR * m * (radius(i) + radius(j));
             let series: Vec<f64> = clear
                 .iter()
                 .map(|c| c[k].map_or(f64::NEG_INFINITY, |c| need - c))
@@ -196,6 +200,6 @@ pub(crate) fn apply_det_refinement(problem: &Problem, decision: &[f64], check: &
 pub(crate) fn dense_check(problem: &Problem, decision: &[f64]) -> (Vec<EvaluatedRow>, DenseCheck) {
     let (rows, failed) = sample(problem, decision, problem.task().resolution.check_samples);
     let mut c = check(problem, &rows, failed);
-    crate::constraints::apply_det_refinement(problem, decision, &mut c);
+    crate::check::instants::apply_det_refinement(problem, decision, &mut c);
     (rows, c)
 }

@@ -19,8 +19,9 @@ use dynamics::nalgebra::Vector6;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::check::{DenseCheck, Extreme};
-use crate::trajectory::EvaluatedRow;
+use crate::check::dense::DenseCheck;
+use crate::base::extreme::Extreme;
+use crate::base::trajectory::EvaluatedRow;
 
 /// `check.time_scaling` of `summary.json`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -82,7 +83,7 @@ pub fn time_scaling(
 }
 
 /// [`time_scaling`] with the problem's limits.
-pub(crate) fn of_problem(problem: &crate::Problem, rows: &[EvaluatedRow]) -> Option<TimeScaling> {
+pub(crate) fn of_problem(problem: &crate::model::problem::Problem, rows: &[EvaluatedRow]) -> Option<TimeScaling> {
     let lim = problem.task().limits;
     let limits = ScalingLimits {
         ldot_max: lim.ldot_max,

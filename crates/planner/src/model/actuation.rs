@@ -15,9 +15,10 @@ use actuator::Actuator;
 use dynamics::{InverseDynamics, Robot};
 use serde::Serialize;
 
-use crate::problem::{ViolationCounts, penalty};
+use crate::base::penalty::ViolationCounts;
+use crate::base::penalty::penalty;
 use task::PenaltyStyle;
-use crate::trajectory::EvaluatedRow;
+use crate::base::trajectory::EvaluatedRow;
 
 /// Per-node accumulators of one evaluation.
 pub(crate) struct NodeTracker<'a> {
@@ -96,7 +97,7 @@ pub struct ActuatorCheck {
     /// Smallest envelope margin `max_force(|l̇|) − |f_m|` over samples and legs, N.
     pub envelope_margin_n: f64,
     /// Leg (1-based) and time of the smallest envelope margin.
-    pub envelope_worst: crate::Extreme,
+    pub envelope_worst: crate::base::extreme::Extreme,
     /// RMS force per leg over the motion, N.
     pub rms_force_n: [f64; 6],
     /// Smallest `continuous_force − rms` over the legs, N.
@@ -118,7 +119,7 @@ pub(crate) fn dense(
     let acts = robot.actuators()?;
     let (mut e, mut cu, mut fr, mut regen) = (0.0, 0.0, 0.0, 0.0);
     let mut f2 = [0.0f64; 6];
-    let mut worst = crate::Extreme {
+    let mut worst = crate::base::extreme::Extreme {
         value: f64::INFINITY,
         leg: 0,
         t: 0.0,
@@ -148,7 +149,7 @@ pub(crate) fn dense(
             let a = &acts[i];
             let m = a.envelope_margin(f, v);
             if m < worst.value {
-                worst = crate::Extreme {
+                worst = crate::base::extreme::Extreme {
                     value: m,
                     leg: i + 1,
                     t: r.row.t,
@@ -237,7 +238,7 @@ pub(crate) fn energy_definition(
 pub(crate) fn timed(
     robot: &Robot,
     sol: &topp::Solution,
-    points: &[crate::retime::PathPoint],
+    points: &[crate::base::path_point::PathPoint],
     kappa: f64,
     margin: f64,
     style: PenaltyStyle,

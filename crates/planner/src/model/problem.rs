@@ -5,6 +5,7 @@ use dynamics::nalgebra::Vector6;
 use dynamics::{LegGeometry, Robot};
 use serde::Serialize;
 use spline::{GridSamples, RestToRestSpline, SampleGrid};
+use crate::base::penalty::Evaluation;
 
 pub(crate) mod path;
 pub(crate) mod points;
@@ -53,7 +54,7 @@ pub struct Problem {
     lambda: f64,
     det_sign: f64,
     /// The dense check's near-zero threshold of `sign·det(Jacob)`:
-    /// [`crate::check::NEAR_ZERO_DET_FRACTION`] of the smaller `|det|` of the two ends.
+    /// [`crate::base::extreme::NEAR_ZERO_DET_FRACTION`] of the smaller `|det|` of the two ends.
     near_zero_det: f64,
     /// Constraint points (fractions `t/t_f`), see `constraints.rs`.
     points: Vec<f64>,
@@ -66,7 +67,7 @@ pub struct Problem {
     energy: EnergyDefinition,
     /// The bound of `{"time-optimal": {"dominate_uniform": true}}` (`dominance.rs`):
     /// `None` otherwise.
-    dominance: Option<crate::dominance::Bound>,
+    dominance: Option<crate::model::problem::Bound>,
 }
 
 impl Problem {
@@ -78,7 +79,7 @@ impl Problem {
     /// [`PlanError::Task`] naming the field (`start`, `goal`, `limits...`).
     pub fn new(task: Task, robot: Robot) -> Result<Self, PlanError> {
         task.validate()?;
-        let energy = crate::actuation::energy_definition(&task, &robot)?;
+        let energy = crate::model::actuation::energy_definition(&task, &robot)?;
         let lim = task.limits;
         let x0 = Vector6::from(task.start);
         let xf = Vector6::from(task.goal);
@@ -89,7 +90,7 @@ impl Problem {
             let kin = robot
                 .kinematics(x)
                 .map_err(|e| invalid(name, format!("pose is not reachable: {e}")))?;
-            crate::machine::check_end(&robot, &kin, name)?;
+            crate::model::machine::check_end(&robot, &kin, name)?;
             for (i, leg) in kin.legs.iter().enumerate() {
                 let l = measured_length(lim.length_applies_to, leg);
                 if l < lim.l_min || l > lim.l_max {
@@ -150,7 +151,7 @@ impl Problem {
             .map_err(|e| invalid("resolution.simpson_intervals", e.to_string()))?;
         let point_box = match task.search.resolved(&task.timing) {
             SearchBox::Workspace => {
-                crate::workspace::point_box(&robot, &task, dim, dets[0].signum())
+                crate::model::workspace::point_box(&robot, &task, dim, dets[0].signum())
             }
             SearchBox::Margin => margin_box(&task, dim),
         };
@@ -217,7 +218,7 @@ impl Problem {
             start: pick(&task.start),
             goal: pick(&task.goal),
             det_sign: dets[0].signum(),
-            near_zero_det: crate::check::near_zero_det_threshold(dets[0], dets[1]),
+            near_zero_det: crate::base::extreme::near_zero_det_threshold(dets[0], dets[1]),
             robot,
             task,
             dim,
@@ -366,7 +367,7 @@ impl Problem {
     /// The same problem with the bound of `dominate_uniform` (`dominance.rs`): the swarm
     /// prices a travel time or energy above the bound's, and the final timing must meet
     /// it on the dense check.
-    pub(crate) fn with_dominance(&self, bound: crate::dominance::Bound) -> Problem {
+    pub(crate) fn with_dominance(&self, bound: crate::model::problem::Bound) -> Problem {
         let mut p = self.clone();
         p.dominance = Some(bound);
         p
@@ -390,7 +391,7 @@ impl Problem {
     }
 
     /// The bound of `dominate_uniform`, once the uniform-clock plan is known.
-    pub(crate) fn dominance(&self) -> Option<&crate::dominance::Bound> {
+    pub(crate) fn dominance(&self) -> Option<&crate::model::problem::Bound> {
         self.dominance.as_ref()
     }
 
@@ -451,7 +452,7 @@ impl Problem {
     }
 
     /// The dense check's near-zero threshold of `sign·det(Jacob)`
-    /// ([`crate::check::NEAR_ZERO_DET_FRACTION`] of the smaller `|det|` at start and goal):
+    /// ([`crate::base::extreme::NEAR_ZERO_DET_FRACTION`] of the smaller `|det|` at start and goal):
     /// a pose below it touches the singularity surface.
     pub fn near_zero_det(&self) -> f64 {
         self.near_zero_det
@@ -460,7 +461,7 @@ impl Problem {
     /// The pseudo-cost of Eq. 31 and its parts for a decision vector.
     pub fn evaluate(&self, decision: &[f64]) -> Evaluation {
         if let task::TimingSpec::TimeOptimal(o) = &self.task.timing {
-            return crate::timing::evaluate(self, decision, o);
+            return crate::model::problem::timed::evaluate(self, decision, o);
         }
         if self.time_from_shape() {
             return self.evaluate_shortest(decision);
@@ -471,7 +472,7 @@ impl Problem {
 
 /// The box of `"search": {"box": "margin"}`: the box spanned by start and goal, widened
 /// by `position_margin` (positions) and `angle_margin` (angles).
-fn margin_box(task: &Task, dim: usize) -> crate::workspace::PointBox {
+fn margin_box(task: &Task, dim: usize) -> crate::model::workspace::PointBox {
     let (mut lower, mut upper) = (Vec::new(), Vec::new());
     for c in 0..dim {
         let margin = if c < 3 {
@@ -482,7 +483,7 @@ fn margin_box(task: &Task, dim: usize) -> crate::workspace::PointBox {
         lower.push(task.start[c].min(task.goal[c]) - margin);
         upper.push(task.start[c].max(task.goal[c]) + margin);
     }
-    crate::workspace::PointBox { lower, upper }
+    crate::model::workspace::PointBox { lower, upper }
 }
 
 impl pso::Objective for Problem {

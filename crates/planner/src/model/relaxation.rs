@@ -26,7 +26,7 @@ fn relaxed(tp: &topp::Problem, factor: f64) -> Option<topp::Problem> {
     let mut cons = Vec::with_capacity(n * tp.per_point());
     for i in 0..n {
         cons.extend(tp.constraints(i).iter().enumerate().map(|(k, c)| {
-            if crate::retime::is_force_constraint(k) {
+            if crate::base::path_point::is_force_constraint(k) {
                 topp::Constraint {
                     lo: c.lo * factor,
                     hi: c.hi * factor,
@@ -68,8 +68,9 @@ pub(crate) fn timeable_force_factor(tp: &topp::Problem) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::SIGN_FLIP_NODE_PENALTY;
-    use crate::timing::tests::{problem, time_plan_path};
+    use crate::base::penalty::SIGN_FLIP_NODE_PENALTY;
+    use crate::model::problem;
+    use crate::model::problem::timed::tests::time_plan_path;
 
     /// Three grid points (the path at rest at both ends) with one force constraint each,
     /// `|s̈ + c| ≤ 1` in slot 6 of a 12-slot block (the others `|0| ≤ 1`). A factor `k`
@@ -126,9 +127,9 @@ mod tests {
     #[test]
     fn only_the_force_slots_are_relaxed() {
         // The slots relaxed are the ones the timing's errors name as force limits.
-        for k in 0..crate::retime::CONSTRAINTS_PER_POINT + crate::retime::TOLERANCE_CONSTRAINTS {
-            let named = crate::retime::constraint_name(k).starts_with("f_max");
-            assert_eq!(crate::retime::is_force_constraint(k), named, "slot {k}");
+        for k in 0..crate::base::path_point::CONSTRAINTS_PER_POINT + crate::base::path_point::TOLERANCE_CONSTRAINTS {
+            let named = crate::base::path_point::constraint_name(k).starts_with("f_max");
+            assert_eq!(crate::base::path_point::is_force_constraint(k), named, "slot {k}");
         }
         let tp = static_problem(2.0);
         let r = relaxed(&tp, 3.0).unwrap();
@@ -165,10 +166,10 @@ mod tests {
             assert_eq!(e.violations.f_max, 1, "f_max {f_max}: {:?}", e.violations);
             assert_eq!(e.cost, 30.0, "a path with no timing costs the time bound");
             // The evaluation's own grid: 150 equal intervals at the node margin.
-            let path = crate::retime::path_of(&p, &x);
-            let (grid, points) = crate::retime::uniform_points(&p, &path, 150).unwrap();
+            let path = crate::model::problem::path::path_of(&p, &x);
+            let (grid, points) = crate::model::problem::path::uniform_points(&p, &path, 150).unwrap();
             let m = p.task().resolution.node_margin;
-            let tp = crate::retime::timing_problem(&p, &grid, &points, m).unwrap();
+            let tp = crate::model::problem::path::timing_problem(&p, &grid, &points, m).unwrap();
             assert!(topp::solve(&tp, &topp::Options::default()).is_err());
             let k = timeable_force_factor(&tp).unwrap();
             assert!(k > 1.0);

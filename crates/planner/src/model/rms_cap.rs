@@ -20,7 +20,9 @@
 //! candidate path of the swarm with (`{"time-optimal": {"swarm_rms": "force-cap"}}`,
 //! `timing.rs`), and a third candidate of the final re-timing.
 
-use super::{CONSTRAINTS_PER_POINT, PathPoint, thermal};
+use crate::base::path_point::CONSTRAINTS_PER_POINT;
+use crate::base::path_point::PathPoint;
+use crate::model::thermal;
 
 /// Bisection steps on `β` per mode (each one TOPP-RA solve): `β` to `2⁻⁸`; on the seed-1
 /// path above, the last steps moved the family's time by 0.3 %.

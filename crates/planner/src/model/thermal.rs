@@ -7,7 +7,7 @@
 //! fastest uniform slow-down that meets every leg's `continuous_force` is then the largest
 //! `y` in the intersection of those intervals.
 
-use super::PathPoint;
+use crate::base::path_point::PathPoint;
 
 /// The smallest total slow-down `K ≥ k0` (`k0` the one already asked for) at which every
 /// leg's RMS force over the timing `sol` (trapezoid over its grid, node `j` with the `s̈`

@@ -233,7 +233,7 @@ pub(crate) fn point_box(robot: &Robot, task: &Task, dim: usize, det_sign: f64) -
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Problem;
+    use crate::model::problem::Problem;
 
     fn chapter_task(goal: &str, extra: &str) -> (Task, Robot) {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data");

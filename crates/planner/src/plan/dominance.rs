@@ -27,9 +27,17 @@ use std::sync::atomic::AtomicBool;
 
 use serde::Serialize;
 
-use crate::problem::{Evaluation, penalty, pseudo_cost_of};
+use crate::base::penalty::Evaluation;
+use crate::base::penalty::penalty;
+use crate::base::penalty::pseudo_cost_of;
 use task::EnergyDefinition;
-use crate::{Plan, Problem, Progress, TimingSpec};
+use crate::plan::report::Plan;
+use crate::model::problem::Problem;
+use crate::plan::report::Progress;
+use task::TimingSpec;
+use crate::model::problem::Bound;
+use crate::model::problem::price::dominates;
+use crate::model::problem::price::energy_of;
 
 /// What `dominate_uniform` compared and kept (`summary.json` `dominance`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -65,11 +73,11 @@ pub(crate) fn requested(problem: &Problem) -> bool {
 /// Travel time, energy and mixed cost of a plan on its rows and dense check.
 fn measured(problem: &Problem, plan: &Plan) -> (f64, f64, f64) {
     let t = plan.rows.last().map_or(0.0, |r| r.row.t) - plan.rows.first().map_or(0.0, |r| r.row.t);
-    let e = crate::timing::dense_energy(problem, &plan.rows, &plan.check);
+    let e = crate::retime::final_plan::dense_energy(problem, &plan.rows, &plan.check);
     (
         t,
         e,
-        crate::timing::dense_cost(problem, &plan.rows, &plan.check),
+        crate::retime::final_plan::dense_cost(problem, &plan.rows, &plan.check),
     )
 }
 
@@ -81,7 +89,7 @@ pub(crate) fn plan(
 ) -> Result<Option<Plan>, pso::PsoError> {
     let uniform = problem.with_uniform_clock();
     let Some(first) =
-        crate::plan::plan_from(&uniform, &mut progress, stop, uniform.straight_line_guess())?
+        crate::plan::pipeline::plan_from(&uniform, &mut progress, stop, uniform.straight_line_guess())?
     else {
         return Ok(None);
     };
@@ -97,7 +105,7 @@ pub(crate) fn plan(
     };
     let option = problem.with_dominance(bound);
     let Some(mut second) =
-        crate::plan::plan_from(&option, &mut progress, stop, first.decision.clone())?
+        crate::plan::pipeline::plan_from(&option, &mut progress, stop, first.decision.clone())?
     else {
         return Ok(None);
     };

@@ -4,7 +4,8 @@
 use serde::Serialize;
 use task::{CostSpec, EnergyDefinition};
 
-use crate::base::penalty::{Evaluation, ViolationCounts};
+use crate::base::penalty::Evaluation;
+use crate::base::penalty::ViolationCounts;
 use crate::base::trajectory::EvaluatedRow;
 use crate::check::dense::DenseCheck;
 use crate::model::problem::Problem;
@@ -39,15 +40,15 @@ pub struct Plan {
     /// All `n + 3` control points of the path.
     pub control_points: Vec<Vec<f64>>,
     /// The final time-optimal timing (under `"timing": "time-optimal"`).
-    pub timing: Option<crate::retime::TimingReport>,
+    pub timing: Option<crate::retime::report::TimingReport>,
     /// Decision coordinates that finished on their bound (see [`Problem::on_bound`]).
     pub on_bound: Vec<String>,
     /// What the constraint-point rounds did.
-    pub constraint_rounds: crate::rounds::RoundsReport,
+    pub constraint_rounds: crate::search::rounds::RoundsReport,
     /// What the local refinement after the swarm did (`None` with `"refine": false`).
-    pub refine: Option<crate::RefineReport>,
+    pub refine: Option<crate::search::refine::RefineReport>,
     /// Under `dominate_uniform`: the two plans compared and the one kept (`dominance.rs`).
-    pub dominance: Option<crate::DominanceReport>,
+    pub dominance: Option<crate::plan::dominance::DominanceReport>,
 }
 
 /// Optimiser statistics for the summary.
@@ -140,26 +141,26 @@ pub struct Summary {
     /// check's samples under the time-optimal timing).
     pub output_samples: usize,
     /// Violations at the Simpson nodes the optimiser saw.
-    pub node_violations: crate::ViolationCounts,
+    pub node_violations: crate::base::penalty::ViolationCounts,
     /// Optimiser statistics.
     pub optimizer: OptimizerReport,
     /// All `n + 3` control points `[px, py, pz, ψ, θ, φ]`.
     pub control_points: Vec<Vec<f64>>,
     /// The final time-optimal timing (under `"timing": "time-optimal"`; absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub timing: Option<crate::retime::TimingReport>,
+    pub timing: Option<crate::retime::report::TimingReport>,
     /// Decision coordinates (`P3.z`, `t_f`, …) that finished within
-    /// [`crate::ON_BOUND_FRACTION`] of their range from a bound of the search box.
+    /// [`crate::model::problem::ON_BOUND_FRACTION`] of their range from a bound of the search box.
     pub on_bound: Vec<String>,
     /// What the constraint-point rounds did.
-    pub constraint_rounds: crate::rounds::RoundsReport,
+    pub constraint_rounds: crate::search::rounds::RoundsReport,
     /// The local refinement stage (absent with `"refine": false`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub refine: Option<crate::RefineReport>,
+    pub refine: Option<crate::search::refine::RefineReport>,
     /// Under `dominate_uniform`: the uniform-clock and time-optimal plans compared and the
     /// one kept (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub dominance: Option<crate::DominanceReport>,
+    pub dominance: Option<crate::plan::dominance::DominanceReport>,
 }
 
 impl Plan {

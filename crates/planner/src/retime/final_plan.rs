@@ -3,10 +3,14 @@
 //! clock, the slowed optimum and the mixed-cost optimum of `mixed.rs`), its rows and
 //! dense check, and the check the constraint-point rounds work from.
 
-use super::{evaluate_optimal, mixed, uniform_is_better};
+use crate::model::problem::timed::evaluate_optimal;
+use crate::retime::mixed;
+use crate::model::problem::timed::uniform_is_better;
 use task::{TimeOptimalOptions, TimingSpec};
-use crate::Problem;
-use crate::retime;
+use crate::model::problem::Problem;
+use crate::base::error;
+use crate::model::problem::path;
+use crate::retime::{report, sampling, solve, types};
 use task::{CostSpec, EnergyDefinition};
 
 /// Re-timings [`finish`] may spend slowing a time-optimal timing whose dense check finds
@@ -17,7 +21,7 @@ pub(crate) const DENSE_SLOWDOWN_AIM: f64 = 1e-3;
 
 /// The uniform slow-down that brings a dense check's worst `l̇` and `l̈` to their limits:
 /// `l̇` scales with `1/κ` and `l̈` with `1/κ²` (≤ 1 when both hold).
-pub(crate) fn rate_overshoot(check: &crate::DenseCheck, limits: &task::Limits) -> f64 {
+pub(crate) fn rate_overshoot(check: &crate::check::dense::DenseCheck, limits: &task::Limits) -> f64 {
     (check.max_ldot.value / limits.ldot_max).max((check.max_lddot.value / limits.lddot_max).sqrt())
 }
 /// A larger ratio is no between-point overshoot but a timing that is wrong; left to the
@@ -32,24 +36,24 @@ pub(crate) fn finish(
     problem: &Problem,
     decision: &[f64],
     o: &TimeOptimalOptions,
-) -> Result<(retime::Retimed, retime::TimingReport), retime::RetimeError> {
+) -> Result<(types::Retimed, report::TimingReport), error::RetimeError> {
     let samples = problem.task().resolution.check_samples;
     // First a solve for the time, to set the rate so the rows number `check_samples`.
-    let mut options = retime::RetimeOptions {
+    let mut options = types::RetimeOptions {
         grid: o.final_grid,
         rate_hz: 1.0,
-        margin: retime::DEFAULT_RETIME_MARGIN,
+        margin: types::DEFAULT_RETIME_MARGIN,
         slowdown: 1.0,
         smooth: o.smooth,
         jerk: o.jerk,
     };
     // The probe leaves out the RMS DP (seconds on a fine grid): its force-capped timing
     // sets the rate, so where the DP then wins the rows number a little fewer.
-    let probe = retime::retime_with(
+    let probe = solve::retime_with(
         problem,
         decision,
         &options,
-        retime::RmsStage {
+        solve::RmsStage {
             dp: false,
             levels: None,
         },
@@ -62,11 +66,11 @@ pub(crate) fn finish(
     // The rate that gives `check_samples` rows at a slow-down.
     let rate_hz = |slowdown: f64| (samples - 1) as f64 / (t_star * slowdown);
     options.rate_hz = rate_hz(options.slowdown);
-    let stage = retime::RmsStage {
+    let stage = solve::RmsStage {
         dp: true,
         levels: (o.rms_levels > 0).then_some(o.rms_levels),
     };
-    let mut r = retime::retime_with(problem, decision, &options, stage)?;
+    let mut r = solve::retime_with(problem, decision, &options, stage)?;
     // The dense check can find `l̇` or `l̈` above their limits between the final grid's
     // points (the timing is bang-bang there). A uniform slow-down by `κ` scales `l̇` by
     // `1/κ` and `l̈` by `1/κ²`, so the check's worst ratios give the `κ` that removes
@@ -84,7 +88,7 @@ pub(crate) fn finish(
             slower.slowdown *= ratio * (1.0 + DENSE_SLOWDOWN_AIM);
             slower.rate_hz = rate_hz(slower.slowdown);
             // A re-timing that fails (none has been seen to) keeps the one before.
-            match retime::retime_with(problem, decision, &slower, stage) {
+            match solve::retime_with(problem, decision, &slower, stage) {
                 Ok(next) => (r, options) = (next, slower),
                 Err(_) => break,
             }
@@ -115,7 +119,7 @@ pub(crate) enum GridTiming {
 
 impl GridTiming {
     /// The timing the rows of `r` follow.
-    pub(crate) fn of(r: retime::Retimed) -> Self {
+    pub(crate) fn of(r: types::Retimed) -> Self {
         match r.jerk_solution {
             Some(j) => GridTiming::Jerk(j),
             None => GridTiming::Steps(r.solution),
@@ -137,9 +141,9 @@ impl Clock {
 
 /// The final rows of a plan, their dense check and the timing report.
 type FinalRows = (
-    Vec<crate::trajectory::EvaluatedRow>,
-    crate::DenseCheck,
-    Option<retime::TimingReport>,
+    Vec<crate::base::trajectory::EvaluatedRow>,
+    crate::check::dense::DenseCheck,
+    Option<report::TimingReport>,
 );
 
 /// Rows, dense check and timing report of the final plan under the time-optimal timing;
@@ -152,9 +156,9 @@ pub(crate) fn final_rows(problem: &Problem, decision: &[f64]) -> Option<FinalRow
 
 /// [`FinalRows`] and the clock of the rows.
 type ClockedRows = (
-    Vec<crate::trajectory::EvaluatedRow>,
-    crate::DenseCheck,
-    Option<retime::TimingReport>,
+    Vec<crate::base::trajectory::EvaluatedRow>,
+    crate::check::dense::DenseCheck,
+    Option<report::TimingReport>,
     Clock,
 );
 
@@ -175,8 +179,8 @@ fn final_rows_with_clock(problem: &Problem, decision: &[f64]) -> Option<ClockedR
         }
         Err(e) => {
             let n = problem.task().resolution.check_samples;
-            let (rows, failed) = crate::sample(problem, decision, n);
-            let mut check = crate::check(problem, &rows, failed);
+            let (rows, failed) = crate::check::dense::sample(problem, decision, n);
+            let mut check = crate::check::dense::check(problem, &rows, failed);
             check.feasible = false;
             check
                 .violations
@@ -197,11 +201,11 @@ fn final_rows_with_clock(problem: &Problem, decision: &[f64]) -> Option<ClockedR
 /// [`uniform_is_better`], if none does; under `dominate_uniform` those no worse than the
 /// uniform-clock plan first). `None` = the uniform clock.
 fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> Option<ClockedRows> {
-    let (rows_u, check_u) = crate::rounds::dense_check(problem, decision);
+    let (rows_u, check_u) = crate::check::instants::dense_check(problem, decision);
     let tf_u = problem.travel_time(decision);
     let entry =
-        |name: &str, rows: &[crate::trajectory::EvaluatedRow], check: &crate::DenseCheck| {
-            retime::TimingCandidate {
+        |name: &str, rows: &[crate::base::trajectory::EvaluatedRow], check: &crate::check::dense::DenseCheck| {
+            report::TimingCandidate {
                 timing: name.into(),
                 t_f: rows.last().map_or(0.0, |r| r.row.t),
                 energy_j: dense_energy(problem, rows, check),
@@ -212,9 +216,9 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
     // Under `dominate_uniform` a candidate no slower and no costlier in energy than the
     // uniform-clock plan beats any that is not (`dominance.rs`); the cost decides among
     // equals. Without it every candidate dominates.
-    let key = |e: &retime::TimingCandidate| {
+    let key = |e: &report::TimingCandidate| {
         (
-            !crate::dominance::dominates(problem, e.t_f, e.energy_j),
+            !crate::model::problem::price::dominates(problem, e.t_f, e.energy_j),
             e.cost,
         )
     };
@@ -234,7 +238,7 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
     ];
     for (name, c) in candidates {
         let Some(mut c) = c else { continue };
-        crate::constraints::apply_det_refinement(problem, decision, &mut c.0.check);
+        crate::check::instants::apply_det_refinement(problem, decision, &mut c.0.check);
         let e = entry(name, &c.0.rows, &c.0.check);
         let k = key(&e);
         compared.push(e);
@@ -255,7 +259,7 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
         && best.as_ref().is_none_or(|b| b.0.0)
     {
         let (mut lo, mut hi) = (0.0, mu);
-        for _ in 0..crate::dominance::BISECTION_STEPS {
+        for _ in 0..crate::model::problem::price::BISECTION_STEPS {
             let m = 0.5 * (lo + hi);
             let Ok(mut c) =
                 mixed_timing_weighted(problem, decision, o, m * problem.lambda(), 1.0 - m)
@@ -263,7 +267,7 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
                 hi = m;
                 continue;
             };
-            crate::constraints::apply_det_refinement(problem, decision, &mut c.0.check);
+            crate::check::instants::apply_det_refinement(problem, decision, &mut c.0.check);
             c.1.method = format!(
                 "mixed-cost optimal at mu {m:.4} (dynamic programming, energy bound of dominate_uniform)"
             );
@@ -314,14 +318,14 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
 }
 
 /// A re-timing of the final path and its report.
-type Candidate = (retime::Retimed, retime::TimingReport);
+type Candidate = (types::Retimed, report::TimingReport);
 
 /// The mixed cost `μλ·T + (1 − μ)·E` of sampled rows (trapezoid in time; electrical
 /// energy from the dense actuator check).
 pub(crate) fn dense_cost(
     problem: &Problem,
-    rows: &[crate::trajectory::EvaluatedRow],
-    check: &crate::DenseCheck,
+    rows: &[crate::base::trajectory::EvaluatedRow],
+    check: &crate::check::dense::DenseCheck,
 ) -> f64 {
     let (mu, lambda) = match problem.task().cost {
         CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
@@ -334,10 +338,10 @@ pub(crate) fn dense_cost(
 /// The energy of the task's definition over sampled rows (trapezoid in time).
 pub(crate) fn dense_energy(
     problem: &Problem,
-    rows: &[crate::trajectory::EvaluatedRow],
-    check: &crate::DenseCheck,
+    rows: &[crate::base::trajectory::EvaluatedRow],
+    check: &crate::check::dense::DenseCheck,
 ) -> f64 {
-    let trap = |f: &dyn Fn(&crate::trajectory::EvaluatedRow) -> f64| {
+    let trap = |f: &dyn Fn(&crate::base::trajectory::EvaluatedRow) -> f64| {
         rows.windows(2)
             .map(|w| 0.5 * (f(&w[0]) + f(&w[1])) * (w[1].row.t - w[0].row.t))
             .sum::<f64>()
@@ -361,7 +365,7 @@ pub(crate) fn mixed_timing(
     problem: &Problem,
     decision: &[f64],
     o: &TimeOptimalOptions,
-) -> Result<(retime::Retimed, retime::TimingReport), retime::RetimeError> {
+) -> Result<(types::Retimed, report::TimingReport), error::RetimeError> {
     let (mu, lambda) = match problem.task().cost {
         CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
         _ => (1.0, 1.0),
@@ -376,28 +380,28 @@ fn mixed_timing_weighted(
     o: &TimeOptimalOptions,
     w_t: f64,
     w_e: f64,
-) -> Result<(retime::Retimed, retime::TimingReport), retime::RetimeError> {
+) -> Result<(types::Retimed, report::TimingReport), error::RetimeError> {
     let start = std::time::Instant::now();
-    let path = retime::path_of(problem, decision);
-    let (grid, points) = retime::uniform_points(problem, &path, o.mixed_grid)?;
+    let path = path::path_of(problem, decision);
+    let (grid, points) = path::uniform_points(problem, &path, o.mixed_grid)?;
     let m = problem.task().resolution.node_margin;
-    let tp = retime::timing_problem(problem, &grid, &points, m)?;
-    let fastest = topp::solve(&tp, &topp::Options::default()).map_err(retime::timing_error)?;
+    let tp = path::timing_problem(problem, &grid, &points, m)?;
+    let fastest = topp::solve(&tp, &topp::Options::default()).map_err(path::timing_error)?;
     let setup_time_s = start.elapsed().as_secs_f64();
     let tf = problem.travel_time(decision);
     let levels = mixed::levels(&tp, &fastest, o.mixed_levels, &[1.0 / (tf * tf)]);
     let solve = std::time::Instant::now();
     let g = mixed::optimal(problem, &tp, &points, &levels, w_t, w_e).ok_or_else(|| {
-        retime::RetimeError::Timing("no timing of this path on the levels of ṡ".into())
+        error::RetimeError::Timing("no timing of this path on the levels of ṡ".into())
     })?;
     let solve_time_s = solve.elapsed().as_secs_f64();
     let samples = problem.task().resolution.check_samples;
     let rate_hz = (samples - 1) as f64 / g.solution.total_time;
-    let (rows, failed) = retime::sample_uniform(problem, &path, &g.solution, rate_hz, 1.0);
-    let check = crate::check(problem, &rows, failed);
+    let (rows, failed) = sampling::sample_uniform(problem, &path, &g.solution, rate_hz, 1.0);
+    let check = crate::check::dense::check(problem, &rows, failed);
     // Three inner samples per interval, as the re-timing's own interval check.
-    let interval_check = retime::check_intervals(problem, &path, &g.solution, 3);
-    let r = retime::Retimed {
+    let interval_check = sampling::check_intervals(problem, &path, &g.solution, 3);
+    let r = types::Retimed {
         solution: g.solution,
         rows,
         check,
@@ -412,7 +416,7 @@ fn mixed_timing_weighted(
         jerk: None,
         jerk_solution: None,
     };
-    let options = retime::RetimeOptions {
+    let options = types::RetimeOptions {
         grid: o.mixed_grid,
         rate_hz,
         margin: m,
@@ -433,17 +437,17 @@ pub(crate) fn rounds_check(
     problem: &Problem,
     decision: &[f64],
 ) -> (
-    Vec<crate::trajectory::EvaluatedRow>,
-    crate::DenseCheck,
+    Vec<crate::base::trajectory::EvaluatedRow>,
+    crate::check::dense::DenseCheck,
     Clock,
 ) {
     match final_rows_with_clock(problem, decision) {
         Some((rows, mut check, _, clock)) => {
-            crate::constraints::apply_det_refinement(problem, decision, &mut check);
+            crate::check::instants::apply_det_refinement(problem, decision, &mut check);
             (rows, check, clock)
         }
         None => {
-            let (rows, check) = crate::rounds::dense_check(problem, decision);
+            let (rows, check) = crate::check::instants::dense_check(problem, decision);
             (rows, check, Clock::Uniform(problem.travel_time(decision)))
         }
     }

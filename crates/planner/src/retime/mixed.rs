@@ -23,8 +23,8 @@
 
 use dynamics::nalgebra::Vector6;
 
-use crate::Problem;
-use crate::retime::PathPoint;
+use crate::model::problem::Problem;
+use crate::base::path_point::PathPoint;
 use task::EnergyDefinition;
 
 /// A timing on the grid and its parts.

@@ -2,8 +2,12 @@
 
 use serde::Serialize;
 
-use super::{IntervalCheck, JerkReport, RetimeOptions, Retimed, SmoothReport};
-use crate::trajectory::EvaluatedRow;
+use crate::retime::types::IntervalCheck;
+use crate::retime::jerk::JerkReport;
+use crate::retime::types::RetimeOptions;
+use crate::retime::types::Retimed;
+use crate::retime::types::SmoothReport;
+use crate::base::trajectory::EvaluatedRow;
 
 /// The `timing` section of `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]

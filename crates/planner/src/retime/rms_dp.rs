@@ -23,9 +23,10 @@
 //! uniformly and with the force-capped family (`rms_cap.rs`), and keeps the fastest
 //! that passes the dense check.
 
-use super::{PathPoint, thermal};
-use crate::Problem;
-use crate::timing::mixed;
+use crate::base::path_point::PathPoint;
+use crate::model::thermal;
+use crate::model::problem::Problem;
+use crate::retime::mixed;
 
 /// Levels of `ṡ²` per grid point of the RMS DP's coarse stage, per grid interval (at
 /// least 200): a step between neighbouring levels `δx = top/K` at neighbouring points is

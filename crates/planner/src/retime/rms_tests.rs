@@ -1,7 +1,8 @@
 //! Tests of the force-capped family (`rms_cap.rs`) and the coarse-to-fine RMS DP
 //! (`rms_dp.rs`) on the fixture path of `tests.rs`, rated so that the RMS limit binds.
 
-use super::tests::{rated_at, small_options};
+use crate::retime::tests::rated_at;
+use crate::retime::tests::small_options;
 use super::*;
 
 /// The rated problem's grid, path points, timing problem and time-optimal timing (the

@@ -10,7 +10,7 @@
 //! `κ` turns `a s̈ + b ṡ² + c` into `c + (a s̈ + b ṡ²)/κ²`, so each constraint gives
 //! `κ²` in closed form.
 
-use super::RetimeError;
+use crate::base::error::RetimeError;
 
 /// `∫_{s_i}^{s} x dσ` for piecewise-linear `x` on the grid, given the node integrals `f`.
 fn integral(sol: &topp::Solution, f: &[f64], s: f64) -> f64 {
@@ -66,7 +66,7 @@ pub(crate) fn smooth(
                 if !(need >= 0.0) || need.is_infinite() {
                     return Err(RetimeError::Timing(format!(
                         "the smoothed timing cannot be slowed into {} at s = {:.6}: its static part is at the limit",
-                        super::constraint_name(k),
+                        crate::base::path_point::constraint_name(k),
                         sol.s[p]
                     )));
                 }

@@ -4,8 +4,13 @@
 
 use serde::Serialize;
 
-use super::{DEFAULT_RETIME_MARGIN, RetimeOptions, Retimed, TimingReport};
-use crate::{DenseCheck, Problem, TimeSpec};
+use crate::retime::types::DEFAULT_RETIME_MARGIN;
+use crate::retime::types::RetimeOptions;
+use crate::retime::types::Retimed;
+use crate::retime::report::TimingReport;
+use crate::check::dense::DenseCheck;
+use crate::model::problem::Problem;
+use task::TimeSpec;
 
 /// A field of a plan summary that is missing, malformed or does not match the task.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,5 +1,5 @@
 use super::*;
-use crate::Task;
+use task::Task;
 
 /// The shipped `time` task on the robot the fixture path below was planned on: the
 /// chapter's no-spin robot (`chapter-no-spin.json`, no joint limits). On the exact

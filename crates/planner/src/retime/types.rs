@@ -1,10 +1,12 @@
-//! The re-timing's options, limits and results: what [`super::solve::retime`] takes and
+//! The re-timing's options, limits and results: what [`crate::retime::solve::retime`] takes and
 //! returns.
 
 use serde::Serialize;
 
 use crate::base::trajectory::EvaluatedRow;
 use crate::check::dense::DenseCheck;
+use crate::retime::jerk::JerkReport;
+use crate::retime::report::ThermalReport;
 
 /// Relative margin by which the re-timing tightens `l̇_max`, `l̈_max` and `f_max`, so that
 /// the sampled trajectory stays within the true limits between grid points: the

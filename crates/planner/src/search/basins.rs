@@ -18,7 +18,7 @@ pub(crate) const BASIN_SEPARATION: f64 = 0.05;
 /// taken when it lies at least [`BASIN_SEPARATION`] from every point taken before, until
 /// there are `k`. Fewer when the swarm has fewer distinct optima; `k = 1` is the swarm's
 /// best alone. Distance is measured in the first `coordinates` coordinates only
-/// ([`Problem::shape_coordinates`](crate::Problem::shape_coordinates): a `t_f` that the
+/// ([`Problem::shape_coordinates`](crate::model::problem::Problem::shape_coordinates): a `t_f` that the
 /// shape decides does not make two points distinct).
 pub(crate) fn distinct_starts(
     swarm: &pso::PsoResult,

@@ -5,8 +5,8 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::StartReport;
-use crate::problem::Problem;
+use serde::Serialize;
+use crate::model::problem::Problem;
 
 /// One swarm of a multi-start global stage (`optimizer.restarts` of the summary).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -48,19 +48,19 @@ fn min_restart_iterations(settings: &pso::Settings) -> usize {
 }
 
 /// What [`global_stage`] found.
-pub(super) struct GlobalOutcome {
+pub(crate) struct GlobalOutcome {
     /// The swarm's run.
-    pub(super) swarm: pso::PsoResult,
+    pub(crate) swarm: pso::PsoResult,
     /// The refined best point (the swarm's best with `"refine": false`).
-    pub(super) refined: Vec<f64>,
+    pub(crate) refined: Vec<f64>,
     /// The refinement's report (`None` with `"refine": false`).
-    pub(super) refine: Option<crate::RefineReport>,
+    pub(crate) refine: Option<crate::search::refine::RefineReport>,
     /// Every swarm run, the first included, under `search.restarts` > 0 or
     /// `search.starts` > 1 (empty otherwise).
-    pub(super) starts: Vec<StartReport>,
+    pub(crate) starts: Vec<StartReport>,
     /// The refinement's candidates not kept, cheapest first (refine.rs,
     /// `refine_keeping_alternatives`; empty with one basin or `"refine": false`).
-    pub(super) alternatives: Vec<Vec<f64>>,
+    pub(crate) alternatives: Vec<Vec<f64>>,
 }
 
 /// The global stage, shared by the main run and the global restart: the swarm with
@@ -75,7 +75,7 @@ pub(super) struct GlobalOutcome {
 /// (basins.rs), the best refined point kept. Under
 /// `search.continuation.swarm_f_max_factor` every swarm prices the task with `f_max`
 /// multiplied by it, and its costs (the history, the starts' bests) are relaxed prices.
-pub(super) fn global_stage<B: pso::Observer>(
+pub(crate) fn global_stage<B: pso::Observer>(
     problem: &Problem,
     settings: &pso::Settings,
     guess: Vec<f64>,
@@ -203,14 +203,14 @@ pub(super) fn global_stage<B: pso::Observer>(
         pooled = p;
         best = &pooled;
     }
-    let basins = crate::basins::distinct_starts(
+    let basins = crate::search::basins::distinct_starts(
         best,
         problem.bounds(),
         problem.task().search.basins,
         problem.shape_coordinates(),
     );
     let (mut refined, mut refine, mut alternatives) =
-        match crate::refine::refine_keeping_alternatives(problem, &basins)? {
+        match crate::search::refine::refine_keeping_alternatives(problem, &basins)? {
             Some((x, report, others)) => (x, Some(report), others),
             None => (problem.project(&best.best_position), None, Vec::new()),
         };
@@ -218,7 +218,7 @@ pub(super) fn global_stage<B: pso::Observer>(
     // limits priced between them too (refine/subdivide.rs); its result replaces the
     // refined point and its candidates the alternatives.
     if let Some(((x, _, others), sub)) =
-        crate::refine::refine_subdivided(problem, &basins, &refined)?
+        crate::search::refine::subdivide::refine_subdivided(problem, &basins, &refined)?
     {
         refined = x;
         alternatives = others;

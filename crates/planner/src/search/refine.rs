@@ -12,16 +12,16 @@ use std::time::Instant;
 use serde::Serialize;
 use task::{ContinuationSpec, RefineSpec, default_refine};
 
-use crate::problem::Problem;
+use crate::model::problem::Problem;
 
-mod continuation;
+pub(crate) mod continuation;
 #[cfg(test)]
 mod continuation_tests;
 #[cfg(test)]
 mod steps_tests;
-mod subdivide;
-pub use subdivide::SubdivisionReport;
-pub(crate) use subdivide::refine_subdivided;
+pub(crate) mod subdivide;
+pub use crate::search::refine::subdivide::SubdivisionReport;
+pub(crate) use crate::search::refine::subdivide::refine_subdivided;
 
 /// What the refinement did, for `summary.json` (`"refine"`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -121,7 +121,7 @@ pub(crate) fn refine_keeping_alternatives(
     refine_with(
         problem,
         starts,
-        crate::search_settings::cmaes(settings),
+        crate::base::search_settings::cmaes(settings),
         &problem.task().search.extra_sigmas,
         problem.task().search.continuation.as_ref(),
         Acceptance::DenseCheck,
@@ -148,7 +148,7 @@ pub(crate) fn polish(
     if evaluations == 0 {
         return Ok(None);
     }
-    let base = crate::search_settings::cmaes(&match &problem.task().refine {
+    let base = crate::base::search_settings::cmaes(&match &problem.task().refine {
         RefineSpec::On(s) => s.clone(),
         RefineSpec::Off => default_refine(),
     });
@@ -357,12 +357,12 @@ enum Acceptance {
 /// The plan's dense check of `x` (the time-optimal one under that timing), as
 /// [`crate::plan()`] runs it.
 fn dense_feasible(problem: &Problem, x: &[f64]) -> bool {
-    match crate::timing::final_rows(problem, x) {
+    match crate::retime::final_plan::final_rows(problem, x) {
         Some((_, check, _)) => check.feasible,
         None => {
             let (rows, failed) =
-                crate::check::sample(problem, x, problem.task().resolution.check_samples);
-            crate::check::check(problem, &rows, failed).feasible
+                crate::check::dense::sample(problem, x, problem.task().resolution.check_samples);
+            crate::check::dense::check(problem, &rows, failed).feasible
         }
     }
 }
@@ -372,7 +372,7 @@ pub(super) mod tests {
     use super::*;
     use task::{Task, TaskError};
 
-    pub(in crate::refine) fn task_json(extra: &str) -> String {
+    pub(in crate::search::refine) fn task_json(extra: &str) -> String {
         let robot = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("../../data/robots/chapter-no-spin.json");
         format!(
@@ -382,21 +382,21 @@ pub(super) mod tests {
         )
     }
 
-    pub(in crate::refine) fn task(extra: &str) -> Result<Task, TaskError> {
+    pub(in crate::search::refine) fn task(extra: &str) -> Result<Task, TaskError> {
         let t: Task = serde_json::from_str(&task_json(extra)).map_err(TaskError::Parse)?;
         t.validate()?;
         Ok(t)
     }
 
     /// The problem of [`task`] on its robot.
-    pub(in crate::refine) fn problem(extra: &str) -> Problem {
+    pub(in crate::search::refine) fn problem(extra: &str) -> Problem {
         let t = task(extra).unwrap();
         let robot = dynamics::Robot::from_file(&t.robot).unwrap();
         Problem::new(t, robot).unwrap()
     }
 
     /// Starts inside the box, each the same fraction of the way along every coordinate.
-    pub(in crate::refine) fn starts_at(p: &Problem, fractions: &[f64]) -> Vec<Vec<f64>> {
+    pub(in crate::search::refine) fn starts_at(p: &Problem, fractions: &[f64]) -> Vec<Vec<f64>> {
         let b = p.bounds();
         let at = |f: f64| -> Vec<f64> {
             b.lower()

@@ -16,9 +16,11 @@
 
 use serde::Serialize;
 
-use crate::Problem;
-use crate::check::{DenseCheck, check, sample};
-use crate::trajectory::EvaluatedRow;
+use crate::model::problem::Problem;
+use crate::check::dense::DenseCheck;
+use crate::check::dense::check;
+use crate::check::dense::sample;
+use crate::base::trajectory::EvaluatedRow;
 use task::{REOPT_ITERATIONS, REOPT_PARTICLES};
 
 /// Half-width of the re-optimisation box around the incumbent, as a fraction of each
@@ -195,13 +197,13 @@ pub(crate) fn violating_points(
     problem: &Problem,
     rows: &[EvaluatedRow],
     check: &DenseCheck,
-    clock: &crate::timing::Clock,
+    clock: &crate::retime::final_plan::Clock,
 ) -> Vec<f64> {
     let which = match clock {
-        crate::timing::Clock::Timed(..) => crate::constraints::PointLimits::Geometric,
-        crate::timing::Clock::Uniform(_) => crate::constraints::PointLimits::All,
+        crate::retime::final_plan::Clock::Timed(..) => crate::model::problem::points::PointLimits::Geometric,
+        crate::retime::final_plan::Clock::Uniform(_) => crate::model::problem::points::PointLimits::All,
     };
-    crate::constraints::violating_instants_with(problem, rows, check, which, |t| clock.s_at(t))
+    crate::check::instants::violating_instants_with(problem, rows, check, which, |t| clock.s_at(t))
 }
 
 /// Run the constraint-point rounds from `incumbent` (the optimiser's best).
@@ -210,7 +212,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
     let mut report = RoundsReport::none_yet(max_rounds);
     let mut current = problem.clone();
     let mut decision = problem.project(&incumbent);
-    let (rows, c, mut clock) = crate::timing::rounds_check(&current, &decision);
+    let (rows, c, mut clock) = crate::retime::final_plan::rounds_check(&current, &decision);
     let mut checked = (rows, c);
     report.feasible_after.push(checked.1.feasible);
     // Points the problem already carries (a restart after earlier rounds) stay in use.
@@ -223,7 +225,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         if new.is_empty() {
             break; // nothing to add that the penalties could see (e.g. singular samples only)
         }
-        points = crate::constraints::merge_points(&points, new);
+        points = crate::model::problem::points::merge_points(&points, new);
         // The points' margin doubles each round (capped at MAX_POINT_MARGIN): a peak that
         // reappeared next to a point after the last round is pushed further inside.
         let margin = (problem.task().resolution.point_margin * f64::from(1u32 << round.min(16)))
@@ -233,7 +235,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         report.evaluations += evals;
         report.rounds += 1;
         decision = next;
-        let (rows, c, next_clock) = crate::timing::rounds_check(&current, &decision);
+        let (rows, c, next_clock) = crate::retime::final_plan::rounds_check(&current, &decision);
         (checked, clock) = ((rows, c), next_clock);
         report.feasible_after.push(checked.1.feasible);
     }
@@ -265,7 +267,7 @@ pub fn reoptimise(problem: &Problem, incumbent: &[f64], round: usize) -> (Vec<f6
     let Ok(bounds) = pso::Bounds::new(lo, hi) else {
         return (incumbent.to_vec(), 0);
     };
-    let mut settings = crate::search_settings::swarm(&task::default_optimizer());
+    let mut settings = crate::base::search_settings::swarm(&task::default_optimizer());
     settings.particles = REOPT_PARTICLES;
     settings.max_iterations = REOPT_ITERATIONS;
     settings.stall = None;
@@ -301,7 +303,9 @@ pub fn reoptimise(problem: &Problem, incumbent: &[f64], round: usize) -> (Vec<f6
 
 #[cfg(test)]
 mod tests {
-    use crate::{Problem, Task, TaskError};
+    use crate::model::problem::Problem;
+    use task::Task;
+    use task::TaskError;
 
     fn task(extra: &str) -> Result<Task, TaskError> {
         let robot =
@@ -358,20 +362,20 @@ mod tests {
         }
         let t = task(r#", "search": {"box": "margin"}, "resolution": {"constraint_rounds": 0}"#)
             .unwrap();
-        assert_eq!(t.search.resolved(&t.timing), crate::SearchBox::Margin);
+        assert_eq!(t.search.resolved(&t.timing), task::SearchBox::Margin);
         // Defaults (docs/planner.md measures them).
         let t = task("").unwrap();
-        assert_eq!(t.search.resolved(&t.timing), crate::SearchBox::Workspace);
+        assert_eq!(t.search.resolved(&t.timing), task::SearchBox::Workspace);
         let t = task(r#", "cost": "time", "timing": "time-optimal""#).unwrap();
-        assert_eq!(t.search.resolved(&t.timing), crate::SearchBox::Margin);
+        assert_eq!(t.search.resolved(&t.timing), task::SearchBox::Margin);
         assert_eq!(t.resolution.check_samples, 20001);
         assert_eq!(
             t.resolution.refine_subdivision,
-            crate::DEFAULT_REFINE_SUBDIVISION
+            task::DEFAULT_REFINE_SUBDIVISION
         );
         assert_eq!(
             t.resolution.constraint_rounds,
-            crate::DEFAULT_CONSTRAINT_ROUNDS
+            task::DEFAULT_CONSTRAINT_ROUNDS
         );
     }
 

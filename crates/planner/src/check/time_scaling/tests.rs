@@ -1,11 +1,13 @@
 use super::*;
-use crate::constraints::tests::{TIME_PLAN, problem_on};
-use crate::retime::{RetimeOptions, retime};
+use crate::model::problem::points::tests::TIME_PLAN;
+use crate::model::problem::points::tests::problem_on;
+use crate::retime::types::RetimeOptions;
+use crate::retime::solve::retime;
 
 /// The largest `|f|`, `|l̇|` and `|l̈|` of the rows with the clock run `kappa` times slower
 /// (`ẋ/κ`, `ẍ/κ²`; `κ < 1` is faster), from the robot's inverse dynamics: an independent
 /// computation of what the affine rule predicts.
-fn rescaled(p: &crate::Problem, rows: &[EvaluatedRow], kappa: f64) -> [f64; 3] {
+fn rescaled(p: &crate::model::problem::Problem, rows: &[EvaluatedRow], kappa: f64) -> [f64; 3] {
     let mut m = [0.0f64; 3];
     for r in rows {
         let id = p
@@ -33,7 +35,7 @@ fn within(m: [f64; 3], l: &ScalingLimits) -> bool {
     ok(m[0], l.f_max) && ok(m[1], l.ldot_max) && ok(m[2], l.lddot_max)
 }
 
-fn limits_of(p: &crate::Problem) -> ScalingLimits {
+fn limits_of(p: &crate::model::problem::Problem) -> ScalingLimits {
     let l = p.task().limits;
     ScalingLimits {
         ldot_max: l.ldot_max,
@@ -45,7 +47,7 @@ fn limits_of(p: &crate::Problem) -> ScalingLimits {
 /// The reported speed-up is where a faster clock first breaks a limit: `1e-4` below it
 /// every sample is within, `1e-3` above it one is not (step sizes far above round-off,
 /// far below the factors measured).
-fn assert_speedup_is_tight(p: &crate::Problem, rows: &[EvaluatedRow], s: &TimeScaling) {
+fn assert_speedup_is_tight(p: &crate::model::problem::Problem, rows: &[EvaluatedRow], s: &TimeScaling) {
     let l = limits_of(p);
     assert!(within(
         rescaled(p, rows, 1.0 / (s.max_speedup * (1.0 - 1e-4))),
@@ -58,7 +60,7 @@ fn assert_speedup_is_tight(p: &crate::Problem, rows: &[EvaluatedRow], s: &TimeSc
 }
 
 /// The shipped `time-optimal` task with `limits.clock_tolerance` set to `tol`.
-fn time_optimal(tol: f64) -> crate::Problem {
+fn time_optimal(tol: f64) -> crate::model::problem::Problem {
     let p = crate::load(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/tasks/time-optimal.json"),
     )
@@ -66,7 +68,7 @@ fn time_optimal(tol: f64) -> crate::Problem {
     let mut task = p.task().clone();
     task.limits.clock_tolerance = tol;
     task.validate().unwrap();
-    crate::Problem::new(task, p.robot().clone()).unwrap()
+    crate::model::problem::Problem::new(task, p.robot().clone()).unwrap()
 }
 
 /// Seed 1's plan of the shipped `time-optimal` task (2.13 s; its free control points and
@@ -92,7 +94,7 @@ const FAST_PATH: [f64; 13] = [
 const OPTIONS: RetimeOptions = RetimeOptions {
     grid: 1000,
     rate_hz: 2000.0,
-    margin: crate::retime::DEFAULT_RETIME_MARGIN,
+    margin: crate::retime::types::DEFAULT_RETIME_MARGIN,
     slowdown: 1.0,
     smooth: None,
     jerk: None,
@@ -125,14 +127,14 @@ fn a_fast_path_past_a_near_singular_pose_breaks_f_max_on_a_clock_a_hair_slow() {
 
 /// The `time` plan's path at `t_f` on the chapter's machine without joint limits, with
 /// `f_max` 2500 N and the rate limits given, sampled at 2001 instants (none singular).
-fn time_plan_rows(t_f: f64, ldot_max: f64, lddot_max: f64) -> (crate::Problem, Vec<EvaluatedRow>) {
+fn time_plan_rows(t_f: f64, ldot_max: f64, lddot_max: f64) -> (crate::model::problem::Problem, Vec<EvaluatedRow>) {
     let limits = format!(
         r#", "limits": {{"f_max": 2500.0, "ldot_max": {ldot_max}, "lddot_max": {lddot_max}}}"#
     );
     let p = problem_on("chapter-no-spin.json", &limits);
     let mut d = TIME_PLAN.to_vec();
     d.push(t_f);
-    let (rows, failed) = crate::check::sample(&p, &d, 2001);
+    let (rows, failed) = crate::check::dense::sample(&p, &d, 2001);
     assert_eq!(failed, 0, "construction: no singular sample");
     (p, rows)
 }
@@ -224,7 +226,7 @@ fn a_clock_tolerance_is_kept_by_the_time_optimal_timing_and_refused_by_the_check
     // A loose timing checked against the tolerance: refused, naming the limit, the side
     // and the factor. The robust path's at its limits cannot run faster; the fast path's
     // can run neither faster nor slower.
-    let c = crate::check::check(&p, &loose.rows, 0);
+    let c = crate::check::dense::check(&p, &loose.rows, 0);
     assert!(!c.feasible);
     assert!(
         c.violations.iter().any(|v| v.contains("times faster")),
@@ -232,7 +234,7 @@ fn a_clock_tolerance_is_kept_by_the_time_optimal_timing_and_refused_by_the_check
         c.violations
     );
     let fast = retime(&time_optimal(0.0), &FAST_PATH, &OPTIONS).unwrap();
-    let c = crate::check::check(&p, &fast.rows, 0);
+    let c = crate::check::dense::check(&p, &fast.rows, 0);
     let k = fast.check.time_scaling.unwrap().max_slowdown.unwrap();
     let slower = c
         .violations

@@ -5,8 +5,8 @@
 use dynamics::nalgebra::Vector6;
 use dynamics::{LEG_PAIRS, Robot, RobotSpec};
 
-use super::NodeTracker;
-use crate::problem::ViolationCounts;
+use crate::model::machine::NodeTracker;
+use crate::base::penalty::ViolationCounts;
 use task::PenaltyStyle;
 
 fn shipped(name: &str) -> Robot {

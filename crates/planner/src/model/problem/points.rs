@@ -8,7 +8,7 @@
 //!   instead of `node_margin`. They are not integration nodes: the cost is unchanged.
 //!   [`point_penalty`] is what [`Problem::evaluate`] adds for them.
 //! - [`violating_instants_with`]: from a dense check, the instants of the worst violations
-//!   (local maxima per limit and leg), which the rounds of [`crate::rounds`] add as
+//!   (local maxima per limit and leg), which the rounds of [`crate::search::rounds`] add as
 //!   constraint points.
 //! - [`refine_det`]: `det(Jacob)` along the path on `check_samples` points, each local
 //!   minimum of `sign·det` refined by golden-section search between its neighbours, so
@@ -17,13 +17,16 @@
 use rayon::prelude::*;
 use spline::RestToRestSpline;
 
-use crate::check::DenseCheck;
-use crate::problem::{
-    LegExtremes, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY, ViolationCounts, penalty,
-};
+use crate::check::dense::DenseCheck;
+use crate::model::problem::uniform::LegExtremes;
+use crate::base::penalty::SIGN_FLIP_NODE_PENALTY;
+use crate::base::penalty::SINGULAR_NODE_PENALTY;
+use crate::base::penalty::ViolationCounts;
+use crate::base::penalty::penalty;
 use task::LengthMeasure;
-use crate::trajectory::EvaluatedRow;
-use crate::{Problem, Task};
+use crate::base::trajectory::EvaluatedRow;
+use crate::model::problem::Problem;
+use task::Task;
 
 /// Golden-section iterations per local minimum of `sign·det`: the bracket (two sample
 /// intervals) shrinks by `0.618^40 ≈ 4e-9` of itself, far below any feature of a spline
@@ -60,7 +63,7 @@ pub(crate) fn point_penalty_with(
     spline: &RestToRestSpline,
     which: PointLimits,
     v: &mut ViolationCounts,
-    unit: Option<&[Option<crate::problem::UnitNode>]>,
+    unit: Option<&[Option<crate::model::problem::shortest_time::UnitNode>]>,
 ) -> f64 {
     let geometric = which == PointLimits::Geometric;
     let points = problem.constraint_points();
@@ -76,7 +79,7 @@ pub(crate) fn point_penalty_with(
     let robot = problem.robot();
     let dim = problem.dim();
     let (mut p, mut pv, mut pa) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
-    let mut machine = crate::machine::NodeTracker::new(robot, points.len());
+    let mut machine = crate::model::machine::NodeTracker::new(robot, points.len());
     let mut kin = dynamics::Kinematics::default();
     let mut total = 0.0;
     for (j, &s) in points.iter().enumerate() {
@@ -154,7 +157,7 @@ pub struct DetRefined {
     pub min_signed_det: f64,
     /// Its instant on the uniform clock `t = s·t_f`, s.
     pub t: f64,
-    /// The threshold: [`crate::check::NEAR_ZERO_DET_FRACTION`] of the smaller end value.
+    /// The threshold: [`crate::base::extreme::NEAR_ZERO_DET_FRACTION`] of the smaller end value.
     pub threshold: f64,
     /// Local minima refined.
     pub minima_refined: usize,
@@ -187,7 +190,7 @@ pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
             |p, &t| det_signed_at(problem, &spline, t, p),
         )
         .collect();
-    let threshold = crate::check::near_zero_det_threshold(vals[0], vals[n - 1]);
+    let threshold = crate::base::extreme::near_zero_det_threshold(vals[0], vals[n - 1]);
     let (best, best_t, minima) = refine_minima(&ts, &vals, g, GOLDEN_ITERATIONS);
     DetRefined {
         min_signed_det: best,
@@ -275,7 +278,7 @@ pub(crate) fn det_signed_at(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::rounds::dense_check;
+    use crate::check::instants::dense_check;
 
     pub(crate) fn problem_on(robot_file: &str, extra: &str) -> Problem {
         let robot = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -418,8 +421,8 @@ pub(crate) mod tests {
         let (_, hi) = bisect_twist(crosses, 30);
         let d = twist(hi);
         // Between the 41 samples of a coarse check the crossing is invisible...
-        let (rows, failed) = crate::sample(&p, &d, 41);
-        let coarse = crate::check(&p, &rows, failed);
+        let (rows, failed) = crate::check::dense::sample(&p, &d, 41);
+        let coarse = crate::check::dense::check(&p, &rows, failed);
         assert_eq!(
             coarse.det_sign_changes, 0,
             "construction: the samples must miss it"

@@ -6,6 +6,7 @@ use task::EnergyDefinition;
 
 use super::Problem;
 use crate::base::penalty::{Evaluation, penalty, pseudo_cost_of};
+use crate::model::problem::Bound;
 
 /// Bisection steps of the final timing's weight on time where no candidate dominates
 /// (`timing/final_plan.rs`): each one dynamic programme and a dense check.

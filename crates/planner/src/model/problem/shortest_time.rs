@@ -32,6 +32,7 @@
 
 use super::*;
 use dynamics::{InverseDynamics, Kinematics};
+use crate::base::penalty::Evaluation;
 
 /// Relative slack kept below the bound on `u`, so the binding limit holds strictly at the
 /// chosen `t_f` (the evaluation's test is `value > limit`, and the quantities at the
@@ -377,7 +378,8 @@ fn quadratic_below(c2: f64, c1: f64, c0: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::constraints::tests::{TIME_PLAN, problem_on};
+    use crate::model::problem::points::tests::TIME_PLAN;
+    use crate::model::problem::points::tests::problem_on;
 
     /// The `time-step` task's limits and a time cost on `robot`, plus `extra`.
     fn time_problem(robot: &str, extra: &str) -> Problem {

@@ -21,14 +21,19 @@
 //! Length limits and `det(Jacob)` do not depend on the timing; they are checked at the
 //! grid points with the usual penalties. The final plan is re-timed on `final_grid`
 //! (default 1000) intervals with interval refinement and dense-checked
-//! ([`crate::retime::retime`]).
+//! ([`crate::retime::solve::retime`]).
 
-use crate::Problem;
-use crate::problem::{
-    Evaluation, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY, ViolationCounts, penalty,
-};
-use crate::retime::{self, PathPoint};
+use crate::model::problem::Problem;
+use crate::base::penalty::Evaluation;
+use crate::base::penalty::SIGN_FLIP_NODE_PENALTY;
+use crate::base::penalty::SINGULAR_NODE_PENALTY;
+use crate::base::penalty::ViolationCounts;
+use crate::base::penalty::penalty;
+use crate::model::problem::path;
+use crate::model::rms_cap;
+use crate::base::path_point::PathPoint;
 use task::{CostSpec, EnergyDefinition, LengthMeasure, SwarmRms, TimeOptimalOptions};
+use crate::model::relaxation;
 
 /// The pseudo-cost of a decision under the `"time-optimal"` option: the optimal timing
 /// (slowed to the requested `t_f` under the mixed cost); under the mixed cost, the
@@ -42,26 +47,26 @@ pub(crate) fn evaluate(problem: &Problem, decision: &[f64], o: &TimeOptimalOptio
         optimal
     };
     if let Some(bound) = problem.dominance() {
-        crate::dominance::price(problem, bound, &mut e);
+        crate::model::problem::price::price(problem, bound, &mut e);
     }
     e
 }
 
 /// Under the mixed cost: does the uniform clock at the decision's `t_f` price lower than
 /// the (slowed) optimal timing `optimal`? Always `false` for the time cost.
-fn uniform_is_better(problem: &Problem, decision: &[f64], optimal: &Evaluation) -> bool {
+pub(crate) fn uniform_is_better(problem: &Problem, decision: &[f64], optimal: &Evaluation) -> bool {
     matches!(problem.task().cost, CostSpec::Mixed { .. })
         && problem.evaluate_uniform(decision).pseudo_cost < optimal.pseudo_cost
 }
 
 /// The pseudo-cost of a decision under the (slowed) optimal timing.
-fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> Evaluation {
+pub(crate) fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> Evaluation {
     let task = problem.task();
     let lim = task.limits;
     let m = task.resolution.node_margin;
     let w = task.penalty.weights;
     let style = task.penalty.style;
-    let path = retime::path_of(problem, decision);
+    let path = path::path_of(problem, decision);
     let n = o.grid;
     let dim = problem.dim();
     let mut buf = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
@@ -79,7 +84,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     // the grid points are grouped into the spline's segments and priced as the uniform
     // clock prices its Simpson nodes.
     let n_seg = problem.n_segments();
-    let mut machine = crate::machine::NodeTracker::screened(problem.robot(), n_seg, m);
+    let mut machine = crate::model::machine::NodeTracker::screened(problem.robot(), n_seg, m);
     // The timing grid: `n` equal intervals, and the constraint points (path parameters,
     // see `rounds.rs`) with their own margin. At the points only the timing's limits are
     // added here; their timing-independent limits are priced below, by `point_penalty`.
@@ -90,7 +95,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     // continuous singularity test below.
     let (mut det_s, mut det_v) = (Vec::with_capacity(n + 1), Vec::with_capacity(n + 1));
     for (s, is_point) in timing_grid(n, problem.constraint_points()) {
-        match retime::path_point_with_kinematics(problem, &path, s, &mut buf, &mut kin) {
+        match path::path_point_with_kinematics(problem, &path, s, &mut buf, &mut kin) {
             Ok(pt) => {
                 if !is_point {
                     if let Some(tracker) = &mut machine {
@@ -118,10 +123,10 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
             Err(_) => v.singular_nodes += 1,
         }
     }
-    pen += crate::constraints::point_penalty(
+    pen += crate::model::problem::points::point_penalty(
         problem,
         &path,
-        crate::constraints::PointLimits::Geometric,
+        crate::model::problem::points::PointLimits::Geometric,
         &mut v,
     );
     for i in 0..6 {
@@ -169,7 +174,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
         return failed(pen.max(SINGULAR_NODE_PENALTY), v);
     }
     // The tightening of the in-swarm node checks applies to the timing's limits too.
-    let tp = retime::timing_problem_with(problem, &grid, &points, |j| margins[j]).ok();
+    let tp = path::timing_problem_with(problem, &grid, &points, |j| margins[j]).ok();
     let sol = tp
         .as_ref()
         .and_then(|tp| topp::solve(tp, &topp::Options::default()).ok());
@@ -198,7 +203,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
         // The path's RMS-limited time within the force-capped family, where the optimum
         // breaks the rating (the thermal penalty below then sees a timing that meets it).
         _ if o.swarm_rms == SwarmRms::ForceCap => {
-            match retime::fastest_capped(problem.robot(), tp, &sol, &points, m) {
+            match rms_cap::fastest_capped(problem.robot(), tp, &sol, &points, m) {
                 // A hair slower than the exact slow-down, so that rounding leaves the
                 // RMS at or below the rating rather than 1e-16 above it (a penalty).
                 Some(c) => (c.solution, c.slowdown * (1.0 + 1e-9)),
@@ -219,7 +224,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
         &mut v.f_max,
     );
     let travel_time = kappa * t_star;
-    let (electrical_energy, drive_pen) = crate::actuation::timed(
+    let (electrical_energy, drive_pen) = crate::model::actuation::timed(
         problem.robot(),
         &sol,
         &points,
@@ -241,7 +246,7 @@ fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions)
     };
     let pseudo_cost = cost + pen;
     Evaluation {
-        pseudo_cost: crate::problem::pseudo_cost_of(pseudo_cost),
+        pseudo_cost: crate::base::penalty::pseudo_cost_of(pseudo_cost),
         cost,
         penalty: pen,
         force_integral: force,
@@ -269,8 +274,8 @@ const DET_GOLDEN_ITERATIONS: usize = 30;
 /// singularity test between the timing grid's points").
 fn det_dips(problem: &Problem, path: &spline::RestToRestSpline, ts: &[f64], vals: &[f64]) -> bool {
     let mut p = vec![0.0; problem.dim()];
-    let g = |s: f64| crate::constraints::det_signed_at(problem, path, s, &mut p);
-    let (min, _, _) = crate::constraints::refine_minima(ts, vals, g, DET_GOLDEN_ITERATIONS);
+    let g = |s: f64| crate::model::problem::points::det_signed_at(problem, path, s, &mut p);
+    let (min, _, _) = crate::model::problem::points::refine_minima(ts, vals, g, DET_GOLDEN_ITERATIONS);
     min < problem.near_zero_det()
 }
 

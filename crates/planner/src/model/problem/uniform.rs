@@ -3,6 +3,12 @@
 //! of the machine limits by one rule ([`penalty`]).
 
 use super::*;
+use crate::base::penalty::Evaluation;
+use crate::base::penalty::SIGN_FLIP_NODE_PENALTY;
+use crate::base::penalty::SINGULAR_NODE_PENALTY;
+use crate::base::penalty::ViolationCounts;
+use crate::base::penalty::pseudo_cost_of;
+use crate::base::penalty::penalty;
 
 /// Worst values of the limited quantities over a set of samples (per leg).
 #[derive(Debug, Clone, Copy)]
@@ -83,7 +89,7 @@ impl Problem {
     pub(super) fn evaluate_uniform_with(
         &self,
         decision: &[f64],
-        unit: Option<&super::shortest_time::UnitPath>,
+        unit: Option<&crate::model::problem::shortest_time::UnitPath>,
     ) -> Evaluation {
         let spline = self.spline(decision);
         let mut samples = GridSamples::for_grid(&self.grid, self.dim);
@@ -100,9 +106,9 @@ impl Problem {
         let mut v = ViolationCounts::default();
         let margin = self.task.resolution.node_margin;
         let mut machine =
-            crate::machine::NodeTracker::screened(&self.robot, self.n_segments, margin);
+            crate::model::machine::NodeTracker::screened(&self.robot, self.n_segments, margin);
         let mut kin = dynamics::Kinematics::default();
-        let mut drive = crate::actuation::NodeTracker::new(&self.robot, nodes, self.n_segments);
+        let mut drive = crate::model::actuation::NodeTracker::new(&self.robot, nodes, self.n_segments);
         for k in 0..nodes {
             let seg = k / m1;
             let (x, xd, xdd) = self.task_state(
@@ -209,10 +215,10 @@ impl Problem {
         // above any cost or graded violation (but below a singular node), per node so
         // that fewer such nodes is still better.
         penalty += v.det_sign_flips as f64 * SIGN_FLIP_NODE_PENALTY;
-        penalty += crate::constraints::point_penalty_with(
+        penalty += crate::model::problem::points::point_penalty_with(
             self,
             &spline,
-            crate::constraints::PointLimits::All,
+            crate::model::problem::points::PointLimits::All,
             &mut v,
             unit.map(|u| u.points.as_slice()),
         );

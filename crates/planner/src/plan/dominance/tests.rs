@@ -1,5 +1,5 @@
 use super::*;
-use crate::Task;
+use task::Task;
 
 fn task_json(extra: &str) -> String {
     let robot =

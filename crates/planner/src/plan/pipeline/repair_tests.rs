@@ -2,8 +2,12 @@
 //! the cheaper-basin repair and the polish (through the rounds).
 
 use super::*;
-use crate::constraints::tests::{TIME_PLAN, force_peaks, problem_on};
-use crate::rounds::{RoundsOutcome, RoundsReport, dense_check};
+use crate::model::problem::points::tests::TIME_PLAN;
+use crate::model::problem::points::tests::force_peaks;
+use crate::model::problem::points::tests::problem_on;
+use crate::search::rounds::RoundsOutcome;
+use crate::search::rounds::RoundsReport;
+use crate::check::instants::dense_check;
 
 /// The shipped `time` plan's path run in 4 s on the machine without joint limits,
 /// rate limits out of the way: its force peaks between two Simpson nodes.
@@ -35,14 +39,14 @@ fn infeasible_rounds(limits: &str) -> (pso::Settings, RoundsOutcome) {
     let d = fast_path();
     let (rows, check) = dense_check(&p, &d);
     assert!(!check.feasible, "construction: the path must break f_max");
-    let points = crate::constraints::violating_instants(&p, &rows, &check, p.travel_time(&d));
+    let points = crate::check::instants::violating_instants(&p, &rows, &check, p.travel_time(&d));
     assert!(
         !points.is_empty(),
         "construction: the violation must be seen"
     );
     let with = p.with_constraint_points(points.clone(), 0.0);
     let checked = dense_check(&with, &d);
-    let mut settings = crate::search_settings::swarm(&p.task().optimizer);
+    let mut settings = crate::base::search_settings::swarm(&p.task().optimizer);
     settings.seed = p.task().seed;
     let outcome = RoundsOutcome {
         problem: with,
@@ -143,7 +147,7 @@ fn the_basin_fallback_takes_the_first_candidate_whose_rounds_end_feasible() {
     // Already feasible: its rounds spent nothing; the report keeps the first rounds.
     assert_eq!(
         out.report.basin_fallback,
-        Some(crate::rounds::BasinFallback {
+        Some(crate::search::rounds::BasinFallback {
             tried: 1,
             feasible: true,
             evaluations: 0
@@ -156,7 +160,7 @@ fn the_basin_fallback_takes_the_first_candidate_whose_rounds_end_feasible() {
     let none = basin_fallback(&p, outcome.clone(), &[]);
     assert_eq!(none.decision, outcome.decision);
     assert_eq!(none.report, outcome.report);
-    let feasible = crate::rounds::constraint_rounds(&p, slow_path());
+    let feasible = crate::search::rounds::constraint_rounds(&p, slow_path());
     let kept = basin_fallback(&p, feasible.clone(), &[fast_path()]);
     assert_eq!(kept.decision, feasible.decision);
     assert_eq!(kept.report, feasible.report);
@@ -183,7 +187,7 @@ fn the_cheaper_basin_repair_keeps_a_repaired_cheaper_candidate_and_only_then() {
     // the nodes but is cheaper at them (a candidate the acceptance rule drops).
     let limits = f_max_between_the_nodes();
     let p = small_problem(&limits);
-    let feasible = crate::rounds::constraint_rounds(&p, slow_path());
+    let feasible = crate::search::rounds::constraint_rounds(&p, slow_path());
     assert!(feasible.checked.as_ref().is_some_and(|(_, c)| c.feasible));
     let slow_cost = p.evaluate(&slow_path()).pseudo_cost;
     let fast_cost = p.evaluate(&fast_path()).pseudo_cost;
@@ -229,9 +233,9 @@ fn the_polish_is_off_by_default_and_never_worse() {
         )
     };
     let d = fast_path();
-    assert!(crate::refine::polish(&on(""), &d).unwrap().is_none());
+    assert!(crate::search::refine::polish(&on(""), &d).unwrap().is_none());
     let p = on(r#", "search": {"polish": 120}"#);
-    let (x, r) = crate::refine::polish(&p, &d)
+    let (x, r) = crate::search::refine::polish(&p, &d)
         .unwrap()
         .expect("polish is on");
     assert!(r.evaluations <= 120 && r.evaluations > 1, "{r:?}");
@@ -267,14 +271,14 @@ fn a_polished_point_that_breaks_a_limit_between_the_nodes_goes_through_the_round
     // The plan's polish stage must not drop that point but repair it. Four rounds: the
     // repair needs three here (measured).
     let p = polish_problem(1000, 4);
-    let start = crate::rounds::constraint_rounds(&p, slow_path());
+    let start = crate::search::rounds::constraint_rounds(&p, slow_path());
     assert!(start.checked.as_ref().is_some_and(|(_, c)| c.feasible));
     assert_eq!(
         start.report.rounds, 0,
         "construction: the slow path is clean"
     );
     let start_cost = p.evaluate(&start.decision).pseudo_cost;
-    let (x, r) = crate::refine::polish(&p, &start.decision)
+    let (x, r) = crate::search::refine::polish(&p, &start.decision)
         .unwrap()
         .expect("polish is on");
     assert!(r.cost_after < r.cost_before, "{r:?}");
@@ -302,7 +306,7 @@ fn a_polished_point_that_breaks_a_limit_between_the_nodes_goes_through_the_round
     assert_eq!(again.decision, out.decision);
 
     // No polish, or rounds that ended infeasible: untouched.
-    let off = crate::rounds::constraint_rounds(&polish_problem(0, 2), slow_path());
+    let off = crate::search::rounds::constraint_rounds(&polish_problem(0, 2), slow_path());
     let r = polish_stage(off.clone()).unwrap();
     assert_eq!((r.decision, r.report), (off.decision, off.report));
     let (_, infeasible) = infeasible_rounds(&f_max_between_the_nodes());
@@ -317,7 +321,7 @@ fn a_polished_point_that_breaks_a_limit_between_the_nodes_goes_through_the_round
 fn a_polished_point_that_passes_the_dense_check_is_kept_without_rounds() {
     // A short polish moves the slow path only a little: it still keeps `f_max`.
     let p = polish_problem(30, 2);
-    let start = crate::rounds::constraint_rounds(&p, slow_path());
+    let start = crate::search::rounds::constraint_rounds(&p, slow_path());
     let out = polish_stage(start.clone()).unwrap();
     assert_ne!(out.decision, start.decision, "the polish moved the point");
     assert!(out.report.polish_rounds.is_none());
@@ -335,7 +339,7 @@ fn a_polished_point_that_breaks_a_limit_between_the_nodes_is_polished_again_from
     // until `f_max` breaks between the nodes. With more passes the next polish starts
     // from that point with its violating instants priced.
     let one = polish_problem(1000, 4);
-    let start = crate::rounds::constraint_rounds(&one, slow_path());
+    let start = crate::search::rounds::constraint_rounds(&one, slow_path());
     let start_cost = one.evaluate(&start.decision).pseudo_cost;
     let through_rounds = polish_stage(start.clone()).unwrap();
     let rounds_cost = through_rounds
@@ -393,7 +397,7 @@ fn the_polish_passes_are_validated_by_name_and_priced_in_the_work_estimate() {
         task::Task::parse(&text).and_then(|t| t.validate().map(|()| t))
     };
     let default = task(r#""polish": 100"#).unwrap();
-    assert_eq!(default.search.polish_passes, crate::DEFAULT_POLISH_PASSES);
+    assert_eq!(default.search.polish_passes, task::DEFAULT_POLISH_PASSES);
     assert_eq!(
         task(r#""polish_passes": 64"#).unwrap().search.polish_passes,
         64
@@ -409,7 +413,7 @@ fn the_polish_passes_are_validated_by_name_and_priced_in_the_work_estimate() {
     }
     // Each pass may spend the whole polish budget: the estimate grows with the passes,
     // and a polish beyond the work limit is refused naming it, not the swarm.
-    let estimate = |search: &str| crate::SizeEstimate::of(&task(search).unwrap(), 1);
+    let estimate = |search: &str| task::SizeEstimate::of(&task(search).unwrap(), 1);
     let (one, four) = (
         estimate(r#""polish": 1000, "polish_passes": 1"#),
         estimate(r#""polish": 1000, "polish_passes": 4"#),

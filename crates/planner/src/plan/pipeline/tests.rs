@@ -2,7 +2,7 @@
 //! the archive.
 
 use super::*;
-use crate::constraints::tests::problem_on;
+use crate::model::problem::points::tests::problem_on;
 
 use crate::test_pool::in_pool;
 
@@ -26,19 +26,19 @@ fn restarts_spend_only_the_saved_budget_off_is_the_single_swarm_and_threads_do_n
     assert!(single.starts.is_empty(), "off: no per-start report");
     // Off is exactly the stage before restarts existed: one swarm, its best (and its
     // other distinct optima, `search.basins`) refined.
-    let mut settings = crate::search_settings::swarm(&off.task().optimizer);
+    let mut settings = crate::base::search_settings::swarm(&off.task().optimizer);
     settings.seed = off.task().seed;
     let swarm = pso::Solver::new(&settings, off.bounds())
         .initial_guess(off.straight_line_guess())
         .run(&off)
         .unwrap();
-    let basins = crate::basins::distinct_starts(
+    let basins = crate::search::basins::distinct_starts(
         &swarm,
         off.bounds(),
         off.task().search.basins,
         off.shape_coordinates(),
     );
-    let (want, _) = crate::refine::refine(&off, &basins)
+    let (want, _) = crate::search::refine::refine(&off, &basins)
         .unwrap()
         .expect("refine is on");
     assert_eq!(single.refined, want, "bit for bit");
@@ -218,7 +218,7 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
         r3.basins.iter().map(|b| b.evaluations).sum::<u64>()
     );
     let others =
-        crate::basins::distinct_starts(&multi.swarm, three.bounds(), 3, three.shape_coordinates());
+        crate::search::basins::distinct_starts(&multi.swarm, three.bounds(), 3, three.shape_coordinates());
     for (b, start) in r3.basins.iter().zip(&others) {
         assert_eq!(b.cost_before, three.evaluate(start).pseudo_cost);
         assert!(b.cost_after <= b.cost_before, "each refinement never worse");
@@ -283,7 +283,7 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
 /// The global stage of `p` with its task's optimizer settings and seed, from the
 /// straight-line guess, on a pool of `threads` threads (the restarts and basins tests).
 fn global_stage_on(p: &Problem, threads: usize) -> GlobalOutcome {
-    let mut settings = crate::search_settings::swarm(&p.task().optimizer);
+    let mut settings = crate::base::search_settings::swarm(&p.task().optimizer);
     settings.seed = p.task().seed;
     in_pool(threads, || {
         global_stage(

@@ -1,6 +1,8 @@
 //! `search.extra_sigmas`: every basin refined once per initial step, the lowest kept.
 
-use super::tests::{problem, starts_at, task};
+use crate::model::problem;
+use crate::search::refine::tests::starts_at;
+use crate::search::refine::tests::task;
 use super::*;
 use task::{SizeEstimate, Task, TaskError};
 
@@ -65,7 +67,7 @@ fn the_extra_steps_are_validated_by_name_and_priced_in_the_work_estimate() {
         }
     }
     // Not a list: the loader's parse error names the key (as the CLI reports it).
-    let text = super::tests::task_json(r#", "search": {"extra_sigmas": "wide"}"#);
+    let text = crate::search::refine::tests::task_json(r#", "search": {"extra_sigmas": "wide"}"#);
     let e = Task::parse(&text).unwrap_err().to_string();
     assert!(e.contains("extra_sigmas"), "{e}");
     // Steps of a refinement that is off.

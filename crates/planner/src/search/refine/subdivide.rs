@@ -11,8 +11,12 @@
 
 use serde::Serialize;
 
-use super::{Acceptance, RefineSpec, RefinedWithAlternatives, dense_feasible, refine_with};
-use crate::Problem;
+use crate::search::refine::Acceptance;
+use crate::search::refine::RefineSpec;
+use crate::search::refine::RefinedWithAlternatives;
+use crate::search::refine::dense_feasible;
+use crate::search::refine::refine_with;
+use crate::model::problem::Problem;
 
 /// `refine.subdivision` of `summary.json`: the second refinement's run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -35,7 +39,7 @@ pub struct SubdivisionReport {
 pub(crate) fn subdivision_points(problem: &Problem) -> Vec<f64> {
     let sub = problem.task().resolution.refine_subdivision.max(1);
     let n = problem.n_segments() * problem.task().resolution.simpson_intervals * sub;
-    crate::constraints::merge_points(
+    crate::model::problem::points::merge_points(
         problem.constraint_points(),
         (1..n).filter(|i| i % sub != 0).map(|i| i as f64 / n as f64),
     )
@@ -44,11 +48,11 @@ pub(crate) fn subdivision_points(problem: &Problem) -> Vec<f64> {
 /// The refinement again on the subdivided problem, from `starts`, when it applies
 /// (refinement on, `refine_subdivision` > 1, uniform clock) and `refined` fails the dense
 /// check; `None` otherwise. The result is the kept point, the report of that run and its
-/// other candidates (as [`super::refine_keeping_alternatives`]), and the summary's
+/// other candidates (as [`crate::search::refine::refine_keeping_alternatives`]), and the summary's
 /// [`SubdivisionReport`].
 ///
 /// # Errors
-/// As [`super::refine_keeping_alternatives`].
+/// As [`crate::search::refine::refine_keeping_alternatives`].
 pub(crate) fn refine_subdivided(
     problem: &Problem,
     starts: &[Vec<f64>],
@@ -69,7 +73,7 @@ pub(crate) fn refine_subdivided(
     let (x, report, others) = refine_with(
         &subdivided,
         starts,
-        crate::search_settings::cmaes(settings),
+        crate::base::search_settings::cmaes(settings),
         &problem.task().search.extra_sigmas,
         problem.task().search.continuation.as_ref(),
         Acceptance::DenseCheck,
@@ -87,7 +91,9 @@ pub(crate) fn refine_subdivided(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::constraints::tests::{TIME_PLAN, force_peaks, problem_on};
+    use crate::model::problem::points::tests::TIME_PLAN;
+    use crate::model::problem::points::tests::force_peaks;
+    use crate::model::problem::points::tests::problem_on;
 
     /// The shipped `time` plan's path in `t_f` seconds.
     fn path(t_f: f64) -> Vec<f64> {

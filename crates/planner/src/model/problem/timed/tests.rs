@@ -251,11 +251,11 @@ fn rounds_under_the_optimal_timing_catch_a_limit_broken_between_the_grid_points(
     // the evaluation price it.
     let d = time_plan_path(5.0);
     let probe = problem(r#", "cost": "time", "timing": "time-optimal""#);
-    let path = crate::retime::path_of(&probe, &d);
+    let path = crate::model::problem::path::path_of(&probe, &d);
     let dim = probe.dim();
     let mut buf = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
     let shortest = |s: f64, buf: &mut [Vec<f64>; 3]| {
-        let (x, _, _) = crate::retime::geometry(&probe, &path, s, buf);
+        let (x, _, _) = crate::model::problem::path::geometry(&probe, &path, s, buf);
         probe.robot().kinematics(&x).unwrap().lengths().min()
     };
     let at_nodes = (0..=4)
@@ -284,11 +284,11 @@ fn rounds_under_the_optimal_timing_catch_a_limit_broken_between_the_grid_points(
         check.violations
     );
     assert!(matches!(clock, Clock::Timed(..)));
-    let points = crate::constraints::violating_instants_with(
+    let points = crate::check::instants::violating_instants_with(
         &p,
         &rows,
         &check,
-        crate::constraints::PointLimits::Geometric,
+        crate::model::problem::points::PointLimits::Geometric,
         |t| clock.s_at(t),
     );
     assert!(!points.is_empty());
@@ -315,10 +315,11 @@ fn a_path_that_crosses_det_zero_and_back_between_the_grid_points_is_priced_as_a_
     // shorter than a grid interval of the swarm's timing.
     let extra =
         r#", "orientation": "varied", "cost": "time", "timing": {"time-optimal": {"grid": 40}}"#;
-    let p = crate::constraints::tests::problem_on("chapter.json", extra);
-    use crate::constraints::tests::{bisect_twist, twist};
+    let p = crate::model::problem::points::tests::problem_on("chapter.json", extra);
+    use crate::model::problem::points::tests::bisect_twist;
+    use crate::model::problem::points::tests::twist;
     let crosses =
-        |amp: f64| crate::constraints::refine_det(&p, &twist(amp), 20_001).min_signed_det < 0.0;
+        |amp: f64| crate::model::problem::points::refine_det(&p, &twist(amp), 20_001).min_signed_det < 0.0;
     let (lo, hi) = bisect_twist(crosses, 30);
     let e = p.evaluate(&twist(hi));
     assert_eq!(
@@ -333,17 +334,17 @@ fn a_path_that_crosses_det_zero_and_back_between_the_grid_points_is_priced_as_a_
     assert!(e.penalty >= SIGN_FLIP_NODE_PENALTY, "{}", e.penalty);
     // Half the twist stays well clear of the surface: no dip, no such penalty.
     let clear = twist(0.5 * lo);
-    assert!(crate::constraints::refine_det(&p, &clear, 20_001).ok);
+    assert!(crate::model::problem::points::refine_det(&p, &clear, 20_001).ok);
     let e = p.evaluate(&clear);
     assert_eq!(e.violations.det_dips, 0, "{:?}", e.violations);
     assert!(e.penalty < SIGN_FLIP_NODE_PENALTY, "{}", e.penalty);
 }
 
 /// The timing problem and points of the fixture path on `n` intervals, node margin 1 %.
-fn grid_problem(p: &Problem, n: usize) -> (topp::Problem, Vec<crate::retime::PathPoint>) {
-    let path = crate::retime::path_of(p, &time_plan_path(5.0));
-    let (grid, points) = crate::retime::uniform_points(p, &path, n).unwrap();
-    let tp = crate::retime::timing_problem(p, &grid, &points, 0.01).unwrap();
+fn grid_problem(p: &Problem, n: usize) -> (topp::Problem, Vec<crate::base::path_point::PathPoint>) {
+    let path = crate::model::problem::path::path_of(p, &time_plan_path(5.0));
+    let (grid, points) = crate::model::problem::path::uniform_points(p, &path, n).unwrap();
+    let tp = crate::model::problem::path::timing_problem(p, &grid, &points, 0.01).unwrap();
     (tp, points)
 }
 
@@ -424,7 +425,7 @@ fn the_mixed_final_timing_is_never_worse_on_the_dense_check_than_the_uniform_clo
     // The fixture path on the exact machine breaks its joint limits; the dense cost rule
     // does not look at them, so compare on the costs the rule uses.
     let d = time_plan_path(5.0);
-    let (rows_u, check_u) = crate::rounds::dense_check(&p, &d);
+    let (rows_u, check_u) = crate::check::instants::dense_check(&p, &d);
     let cost_u = dense_cost(&p, &rows_u, &check_u);
     let (t, e) = {
         let (r, _) = mixed_timing(
@@ -507,7 +508,7 @@ fn under_an_energy_bound_the_final_timing_trades_time_for_energy_until_it_meets_
     // requested t_f is 5 s, so the uniform clock and the slowed optimum break the time
     // bound (on this path they take 5 s for 2 % less energy), the mixed-cost optimum
     // (3.39 s) the energy bound: the bisection on the weight must meet both.
-    let bound = crate::dominance::Bound {
+    let bound = crate::model::problem::Bound {
         swarm_t_f: 100.0,
         swarm_energy: e0,
         t_f: 1.18 * t0,
@@ -521,7 +522,7 @@ fn under_an_energy_bound_the_final_timing_trades_time_for_energy_until_it_meets_
         .iter()
         .filter(|c| c.timing == "mixed-cost optimal (dominance)")
         .collect();
-    assert_eq!(bisected.len(), crate::dominance::BISECTION_STEPS);
+    assert_eq!(bisected.len(), crate::model::problem::price::BISECTION_STEPS);
     let (t, e) = (rows.last().unwrap().row.t, dense_energy(&pb, &rows, &check));
     assert!(
         check.feasible && e <= bound.energy && t <= bound.t_f,
@@ -531,7 +532,7 @@ fn under_an_energy_bound_the_final_timing_trades_time_for_energy_until_it_meets_
     assert!(t > t0, "{t} s vs {t0} s");
     // The kept one is the cheapest feasible candidate that meets the bound.
     let cost = dense_cost(&pb, &rows, &check);
-    let meets = |c: &&crate::retime::TimingCandidate| {
+    let meets = |c: &&crate::retime::report::TimingCandidate| {
         c.feasible && c.energy_j <= bound.energy && c.t_f <= bound.t_f
     };
     assert!(report.candidates.iter().filter(meets).count() >= 1);
@@ -574,18 +575,18 @@ fn a_final_timing_that_overshoots_between_its_points_is_slowed_just_enough() {
     };
     // The plan's re-timing without the slow-down: a probe for the time, then the
     // re-timing at the rate that gives `check_samples` rows (as `finish` does).
-    let mut options = crate::retime::RetimeOptions {
+    let mut options = crate::retime::types::RetimeOptions {
         grid: o.final_grid,
         rate_hz: 1.0,
-        margin: crate::retime::DEFAULT_RETIME_MARGIN,
+        margin: crate::retime::types::DEFAULT_RETIME_MARGIN,
         slowdown: 1.0,
         smooth: None,
         jerk: None,
     };
-    let probe = crate::retime::retime(&p, &d, &options).unwrap();
+    let probe = crate::retime::solve::retime(&p, &d, &options).unwrap();
     let t_star = probe.solution.total_time * probe.slowdown;
     options.rate_hz = (p.task().resolution.check_samples - 1) as f64 / t_star;
-    let raw = crate::retime::retime(&p, &d, &options).unwrap();
+    let raw = crate::retime::solve::retime(&p, &d, &options).unwrap();
     let limits = p.task().limits;
     let over = rate_overshoot(&raw.check, &limits);
     assert!(
