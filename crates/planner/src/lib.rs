@@ -23,7 +23,9 @@ mod search;
 pub use base::atomic::write_atomic;
 pub use base::error::PlanError;
 pub use base::extreme::{Extreme, NEAR_ZERO_DET_FRACTION};
-pub use base::penalty::{Evaluation, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY, ViolationCounts};
+pub use base::penalty::{
+    Evaluation, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY, ViolationCounts,
+};
 pub use base::trajectory;
 pub use check::dense::{DenseCheck, Margins, check, sample};
 pub use check::time_scaling::{ScalingLimits, TimeScaling, time_scaling};
@@ -35,7 +37,7 @@ pub use model::machine::{
 pub use model::problem::points::{DetRefined, refine_det};
 pub use model::problem::{ON_BOUND_FRACTION, Problem};
 pub use model::workspace::{ANGLE_GRID, POSITION_GRID};
-pub use plan::dominance::DominanceReport;
+pub use plan::report::DominanceReport;
 pub use plan::report::{CostReport, OptimizerReport, Plan, Progress, Summary};
 pub use plan::{plan, plan_with_stop};
 pub use search::refine::{BasinReport, RefineReport, SubdivisionReport};
@@ -44,16 +46,16 @@ pub use search::rounds::{
 };
 pub use task::{
     ContinuationSpec, CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS,
-    DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, DEFAULT_ITERATIONS,
-    DEFAULT_NODE_MARGIN, DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN,
-    DEFAULT_POLISH_PASSES, DEFAULT_REFINE_EVALUATIONS, DEFAULT_REFINE_SUBDIVISION, DEFAULT_STALL,
-    EnergyDefinition, LengthMeasure, Limits, MAX_ABS_ANGLE, MAX_ABS_POSITION, MAX_ARCHIVE,
-    MAX_BASINS, MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_EXTRA_SIGMAS, MAX_F_MAX_FACTOR,
-    MAX_POLISH_PASSES, MAX_REFINE_SUBDIVISION, MAX_STARTS, MAX_TIME, MEMORY_LIMIT_BYTES,
-    MIN_TIME, Orientation, PenaltySpec, PenaltyStyle, REOPT_ITERATIONS, REOPT_PARTICLES,
-    RefineSettings, RefineSpec, Resolution, SearchBox, SearchSpec, SizeEstimate, SwarmRms,
-    SwarmSettings, Task, TaskError, TimeOptimalOptions, TimeSpec, TimingSpec,
-    WORK_LIMIT_EVALUATIONS, default_optimizer, default_refine,
+    DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,
+    DEFAULT_OUTPUT_SAMPLES, DEFAULT_PARTICLES, DEFAULT_POINT_MARGIN, DEFAULT_POLISH_PASSES,
+    DEFAULT_REFINE_EVALUATIONS, DEFAULT_REFINE_SUBDIVISION, DEFAULT_STALL, EnergyDefinition,
+    LengthMeasure, Limits, MAX_ABS_ANGLE, MAX_ABS_POSITION, MAX_ARCHIVE, MAX_BASINS,
+    MAX_CLOCK_TOLERANCE, MAX_CONSTRAINT_ROUNDS, MAX_EXTRA_SIGMAS, MAX_F_MAX_FACTOR,
+    MAX_POLISH_PASSES, MAX_REFINE_SUBDIVISION, MAX_STARTS, MAX_TIME, MEMORY_LIMIT_BYTES, MIN_TIME,
+    Orientation, PenaltySpec, PenaltyStyle, REOPT_ITERATIONS, REOPT_PARTICLES, RefineSettings,
+    RefineSpec, Resolution, SearchBox, SearchSpec, SizeEstimate, SwarmRms, SwarmSettings, Task,
+    TaskError, TimeOptimalOptions, TimeSpec, TimingSpec, WORK_LIMIT_EVALUATIONS, default_optimizer,
+    default_refine,
 };
 
 /// Load a task file and its robot, and build the problem.

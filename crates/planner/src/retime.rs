@@ -33,8 +33,11 @@ pub(crate) mod types;
 
 pub use crate::base::error::RetimeError;
 pub use jerk::{JERK_EXTRA_MARGIN, JERK_MARGIN, JerkReport, MAX_JERK};
-pub use report::{ThermalReport, TimingCandidate, TimingReport};
+pub use report::{TimingCandidate, TimingReport};
 pub use sampling::{check_intervals, sample_uniform};
 pub use solve::retime;
 pub use summary::{PlanSummary, PlanSummaryError, RetimeSummary};
-pub use types::{DEFAULT_RETIME_MARGIN, IntervalCheck, MAX_RETIME_GRID, MAX_RETIME_ROWS, RetimeOptions, Retimed, SmoothReport};
+pub use types::{
+    DEFAULT_RETIME_MARGIN, IntervalCheck, MAX_RETIME_GRID, MAX_RETIME_ROWS, RetimeOptions, Retimed,
+    SmoothReport, ThermalReport,
+};

@@ -36,9 +36,9 @@ mod timing;
 
 pub use error::{TaskError, invalid};
 pub use optimizer::{
-    Archive, BoundHandling, DEFAULT_ITERATIONS, DEFAULT_PARTICLES, DEFAULT_STALL,
-    InitialVelocity, MAX_ARCHIVE, RandomDistribution, Stall, SwarmSettings, Topology,
-    VelocityClamp, Variant, default_optimizer,
+    Archive, BoundHandling, DEFAULT_ITERATIONS, DEFAULT_PARTICLES, DEFAULT_STALL, InitialVelocity,
+    MAX_ARCHIVE, RandomDistribution, Stall, SwarmSettings, Topology, Variant, VelocityClamp,
+    default_optimizer,
 };
 pub use refine::{DEFAULT_REFINE_EVALUATIONS, RefineSettings, RefineSpec, default_refine};
 pub use sanity::{

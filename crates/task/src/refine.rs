@@ -118,7 +118,8 @@ impl RefineSettings {
     /// # Errors
     /// [`TaskError::Invalid`] naming the first offending field.
     pub fn validate(&self) -> Result<(), TaskError> {
-        let bad = |setting: &str, problem: String| Err(invalid(&format!("refine.{setting}"), problem));
+        let bad =
+            |setting: &str, problem: String| Err(invalid(&format!("refine.{setting}"), problem));
         if self.evaluations == 0 {
             return bad("evaluations", "must be at least 1".into());
         }

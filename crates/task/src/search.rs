@@ -89,7 +89,6 @@ pub struct SearchSpec {
     pub closed_form_time: bool,
 }
 
-
 /// Default `search.basins`: 4. Measured against 1 and 2 on ten tasks, seeds 1–10
 /// (docs/log/planner.md, "Multi-basin refinement"): no median rose, `time`'s fell from 0.73 %
 /// to 0.23 % above the reference and `mixed-0.6`'s from 0.40 % to 0.19 %; 2 basins gave
@@ -236,8 +235,7 @@ impl ContinuationSpec {
                 &field("runs"),
                 format!(
                     "must be in 1..={} (each is a refinement run of its own), got {}",
-                    MAX_BASINS,
-                    self.runs
+                    MAX_BASINS, self.runs
                 ),
             ));
         }

@@ -298,7 +298,6 @@ pub const MAX_REFINE_SUBDIVISION: usize = 16;
 /// Default `resolution.point_margin` (measured in docs/log/planner.md).
 pub const DEFAULT_POINT_MARGIN: f64 = 0.005;
 
-
 /// Largest `limits.clock_tolerance`: a clock twice as slow or fast. Beyond it the
 /// tolerance asks more of a path than an error of the clock (plan a slower task).
 pub const MAX_CLOCK_TOLERANCE: f64 = 1.0;

@@ -19,7 +19,6 @@ pub(crate) struct PathPoint {
     pub(crate) ddl: Vector6<f64>,
 }
 
-
 /// Constraints per grid point: `l̈_1..l̈_6`, then `f_1..f_6`; under
 /// `limits.clock_tolerance` δ > 0 [`TOLERANCE_CONSTRAINTS`] more follow.
 pub(crate) const CONSTRAINTS_PER_POINT: usize = 12;

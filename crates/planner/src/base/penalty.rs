@@ -2,7 +2,7 @@
 //! ([`penalty`]), the counts of violations and the evaluation of a decision vector.
 
 use serde::Serialize;
-use task::PenaltyStyle;
+use task::{PenaltyStyle, Task};
 
 /// Penalty added per Simpson node at which the inverse dynamics fails (singular `Jacob`,
 /// vertical leg): larger than any feasible cost of the chapter's problems by orders of
@@ -115,4 +115,69 @@ pub(crate) fn pseudo_cost_of(cost_plus_penalty: f64) -> f64 {
     } else {
         cost_plus_penalty
     }
+}
+
+/// Worst values of the limited quantities over a set of samples (per leg).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LegExtremes {
+    pub(crate) min_len: f64,
+    pub(crate) max_len: f64,
+    pub(crate) max_ldot: f64,
+    pub(crate) max_lddot: f64,
+    pub(crate) max_f: f64,
+}
+
+impl LegExtremes {
+    /// The extremes of one sample (a constraint point).
+    pub(crate) fn of(length: f64, rate: f64, acceleration: f64, force: f64) -> LegExtremes {
+        LegExtremes {
+            min_len: length,
+            max_len: length,
+            max_ldot: rate.abs(),
+            max_lddot: acceleration.abs(),
+            max_f: force.abs(),
+        }
+    }
+
+    /// Add the penalties of Eqs. 22–25 for these extremes against the tightened limits
+    /// `tight` (`[l_min, l_max, l̇_max, l̈_max, f_max]`, `Problem::tightened_limits`) to
+    /// `total`, one limit after the other (the order of the sum is part of the result),
+    /// counting violations into `v`. Graded penalties scale by the task's real limits.
+    pub(crate) fn add_penalties(
+        &self,
+        task: &Task,
+        tight: [f64; 5],
+        total: &mut f64,
+        v: &mut ViolationCounts,
+    ) {
+        let lim = task.limits;
+        let w = task.penalty.weights;
+        let style = task.penalty.style;
+        let [l_min, l_max, ldot_max, lddot_max, f_max] = tight;
+        *total += penalty(style, w[0], l_min - self.min_len, lim.l_max, &mut v.l_min);
+        *total += penalty(style, w[1], self.max_len - l_max, lim.l_max, &mut v.l_max);
+        *total += penalty(
+            style,
+            w[2],
+            self.max_ldot - ldot_max,
+            lim.ldot_max,
+            &mut v.ldot_max,
+        );
+        *total += penalty(
+            style,
+            w[3],
+            self.max_lddot - lddot_max,
+            lim.lddot_max,
+            &mut v.lddot_max,
+        );
+        *total += penalty(style, w[4], self.max_f - f_max, lim.f_max, &mut v.f_max);
+    }
+
+    pub(crate) const EMPTY: LegExtremes = LegExtremes {
+        min_len: f64::INFINITY,
+        max_len: f64::NEG_INFINITY,
+        max_ldot: 0.0,
+        max_lddot: 0.0,
+        max_f: 0.0,
+    };
 }

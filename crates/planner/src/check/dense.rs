@@ -4,14 +4,21 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::model::problem::Problem;
-use task::LengthMeasure;
-use crate::base::trajectory::EvaluatedRow;
-use crate::base::trajectory::TrajectoryRow;
 use crate::base::extreme::Extreme;
 use crate::base::extreme::NEAR_ZERO_DET_FRACTION;
 use crate::base::extreme::near_zero_det_threshold;
+use crate::base::trajectory::EvaluatedRow;
+use crate::base::trajectory::TrajectoryRow;
 use crate::check::time_scaling;
+use crate::check::time_scaling::TimeScaling;
+use crate::model::actuation;
+use crate::model::actuation::ActuatorCheck;
+use crate::model::machine;
+use crate::model::machine::InterferenceCheck;
+use crate::model::machine::JointsCheck;
+use crate::model::problem::Problem;
+use crate::model::problem::points::DetRefined;
+use task::LengthMeasure;
 
 /// Worst margin of each constraint: limit minus worst value (negative = violated).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -63,25 +70,25 @@ pub struct DenseCheck {
     pub margins: Margins,
     /// Passive-joint angles (robots with joint limits only).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub joints: Option<crate::model::machine::JointsCheck>,
+    pub joints: Option<JointsCheck>,
     /// Leg interference (robots with leg radii only).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub interference: Option<crate::model::machine::InterferenceCheck>,
+    pub interference: Option<InterferenceCheck>,
     /// The continuous singularity test (golden-section refinement of `det(Jacob)`
     /// between samples); absent when only the samples were checked.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub det_refined: Option<crate::model::problem::points::DetRefined>,
+    pub det_refined: Option<DetRefined>,
     /// Electrical energy, force–speed envelope and thermal margins (robots with actuator
     /// data only).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub actuator: Option<crate::model::actuation::ActuatorCheck>,
+    pub actuator: Option<ActuatorCheck>,
     /// How much slower or faster the plan's clock may run, uniformly, with every sample
     /// within `l̇_max`, `l̈_max` and `f_max` (time_scaling.rs); absent when a sample is
     /// beyond one of them as planned, or a pose cannot be held at rest (singular). Formed
     /// by [`check`] only under `limits.clock_tolerance`; a plan's and a re-timing's final
     /// check always has it (when it exists).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub time_scaling: Option<crate::check::time_scaling::TimeScaling>,
+    pub time_scaling: Option<TimeScaling>,
 }
 
 fn worst(e: &mut Extreme, value: f64, leg: usize, t: f64, larger: bool) {
@@ -217,13 +224,13 @@ pub fn check(problem: &Problem, rows: &[EvaluatedRow], failed: usize) -> DenseCh
             min_det.value, min_det.t
         ));
     }
-    let (joints, interference) = crate::model::machine::dense(problem.robot(), rows, &mut violations);
-    let actuator = crate::model::actuation::dense(problem.robot(), rows, &mut violations);
+    let (joints, interference) = machine::dense(problem.robot(), rows, &mut violations);
+    let actuator = actuation::dense(problem.robot(), rows, &mut violations);
     // One more inverse dynamics per sample: only where a tolerance asks for it. The
     // plan's and the re-timing's final checks get it anyway (`time_scaling::fill`); the
     // many checks of the rounds and the repairs do not need it.
     let time_scaling = if lim.clock_tolerance > 0.0 {
-        crate::check::time_scaling::of_problem(problem, rows)
+        time_scaling::of_problem(problem, rows)
     } else {
         None
     };
@@ -256,7 +263,7 @@ pub fn check(problem: &Problem, rows: &[EvaluatedRow], failed: usize) -> DenseCh
 /// and `1 + δ` faster (to the check's relative 1e-9).
 fn clock_tolerance_violations(
     tol: f64,
-    scaling: Option<&crate::check::time_scaling::TimeScaling>,
+    scaling: Option<&TimeScaling>,
     violations: &mut Vec<String>,
 ) {
     if tol <= 0.0 {
@@ -411,9 +418,7 @@ mod tests {
                     "resolution": {{"output_samples": {n}}}}}"#,
                 robot.display()
             );
-            let e = Task::parse(&text)
-                .and_then(|t| t.validate())
-                .unwrap_err();
+            let e = Task::parse(&text).and_then(|t| t.validate()).unwrap_err();
             assert_eq!(
                 e.to_string(),
                 format!("task field `resolution.output_samples`: {problem}")

@@ -6,6 +6,8 @@ use crate::base::trajectory::EvaluatedRow;
 use crate::check::dense::DenseCheck;
 use crate::check::dense::check;
 use crate::check::dense::sample;
+use crate::check::instants;
+use crate::model::machine;
 use crate::model::problem::Problem;
 use crate::model::problem::points::PointLimits;
 use crate::model::problem::points::refine_det;
@@ -150,7 +152,7 @@ pub(crate) fn violating_instants_with(
                     .unwrap_or(0.0)
                     .max(leg.upper_radius.unwrap_or(0.0))
             };
-            let need = crate::model::machine::INTERFERENCE_MARGIN_FACTOR * m * (radius(i) + radius(j));
+            let need = machine::INTERFERENCE_MARGIN_FACTOR * m * (radius(i) + radius(j));
             let series: Vec<f64> = clear
                 .iter()
                 .map(|c| c[k].map_or(f64::NEG_INFINITY, |c| need - c))
@@ -195,11 +197,10 @@ pub(crate) fn apply_det_refinement(problem: &Problem, decision: &[f64], check: &
     check.det_refined = Some(d);
 }
 
-
 /// Dense check of a decision on the uniform clock, with the continuous singularity test.
 pub(crate) fn dense_check(problem: &Problem, decision: &[f64]) -> (Vec<EvaluatedRow>, DenseCheck) {
     let (rows, failed) = sample(problem, decision, problem.task().resolution.check_samples);
     let mut c = check(problem, &rows, failed);
-    crate::check::instants::apply_det_refinement(problem, decision, &mut c);
+    instants::apply_det_refinement(problem, decision, &mut c);
     (rows, c)
 }

@@ -19,9 +19,9 @@ use dynamics::nalgebra::Vector6;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::check::dense::DenseCheck;
 use crate::base::extreme::Extreme;
 use crate::base::trajectory::EvaluatedRow;
+use crate::model::problem::Problem;
 
 /// `check.time_scaling` of `summary.json`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -83,7 +83,7 @@ pub fn time_scaling(
 }
 
 /// [`time_scaling`] with the problem's limits.
-pub(crate) fn of_problem(problem: &crate::model::problem::Problem, rows: &[EvaluatedRow]) -> Option<TimeScaling> {
+pub(crate) fn of_problem(problem: &Problem, rows: &[EvaluatedRow]) -> Option<TimeScaling> {
     let lim = problem.task().limits;
     let limits = ScalingLimits {
         ldot_max: lim.ldot_max,
@@ -92,7 +92,6 @@ pub(crate) fn of_problem(problem: &crate::model::problem::Problem, rows: &[Evalu
     };
     time_scaling(problem.robot(), rows, limits)
 }
-
 
 /// [`time_scaling`] with the forces at rest given (`at_rest[k]` of row `k`).
 fn scaling_of(

@@ -15,10 +15,12 @@ use actuator::Actuator;
 use dynamics::{InverseDynamics, Robot};
 use serde::Serialize;
 
+use crate::base::extreme::Extreme;
+use crate::base::path_point::PathPoint;
 use crate::base::penalty::ViolationCounts;
 use crate::base::penalty::penalty;
-use task::PenaltyStyle;
 use crate::base::trajectory::EvaluatedRow;
+use task::PenaltyStyle;
 
 /// Per-node accumulators of one evaluation.
 pub(crate) struct NodeTracker<'a> {
@@ -97,7 +99,7 @@ pub struct ActuatorCheck {
     /// Smallest envelope margin `max_force(|l̇|) − |f_m|` over samples and legs, N.
     pub envelope_margin_n: f64,
     /// Leg (1-based) and time of the smallest envelope margin.
-    pub envelope_worst: crate::base::extreme::Extreme,
+    pub envelope_worst: Extreme,
     /// RMS force per leg over the motion, N.
     pub rms_force_n: [f64; 6],
     /// Smallest `continuous_force − rms` over the legs, N.
@@ -119,7 +121,7 @@ pub(crate) fn dense(
     let acts = robot.actuators()?;
     let (mut e, mut cu, mut fr, mut regen) = (0.0, 0.0, 0.0, 0.0);
     let mut f2 = [0.0f64; 6];
-    let mut worst = crate::base::extreme::Extreme {
+    let mut worst = Extreme {
         value: f64::INFINITY,
         leg: 0,
         t: 0.0,
@@ -149,7 +151,7 @@ pub(crate) fn dense(
             let a = &acts[i];
             let m = a.envelope_margin(f, v);
             if m < worst.value {
-                worst = crate::base::extreme::Extreme {
+                worst = Extreme {
                     value: m,
                     leg: i + 1,
                     t: r.row.t,
@@ -238,7 +240,7 @@ pub(crate) fn energy_definition(
 pub(crate) fn timed(
     robot: &Robot,
     sol: &topp::Solution,
-    points: &[crate::base::path_point::PathPoint],
+    points: &[PathPoint],
     kappa: f64,
     margin: f64,
     style: PenaltyStyle,

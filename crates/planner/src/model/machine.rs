@@ -13,9 +13,10 @@ use dynamics::{Kinematics, LEG_PAIRS, Robot};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::base::penalty;
 use crate::base::penalty::ViolationCounts;
-use task::{PenaltyStyle, TaskError, invalid};
 use crate::base::trajectory::EvaluatedRow;
+use task::{PenaltyStyle, TaskError, invalid};
 
 /// Penalty weight of a joint-angle limit (per segment, leg and limit): the weight of the
 /// chapter's length limits, the other geometric limits.
@@ -321,7 +322,7 @@ impl NodeTracker {
             );
         }
         let pen = |violation: f64, scale: f64, weight: f64, count: &mut usize| -> f64 {
-            crate::base::penalty::penalty(style, weight, violation, scale, count)
+            penalty::penalty(style, weight, violation, scale, count)
         };
         let mut total = 0.0;
         for seg in 0..self.angles.len() {

@@ -1,11 +1,10 @@
 //! The planning problem of Section 3: decision vector ↔ B-spline path, pseudo-cost
 //! (Eq. 31) with Simpson integration per segment, and penalties.
 
+use crate::base::penalty::Evaluation;
 use dynamics::nalgebra::Vector6;
 use dynamics::{LegGeometry, Robot};
-use serde::Serialize;
 use spline::{GridSamples, RestToRestSpline, SampleGrid};
-use crate::base::penalty::Evaluation;
 
 pub(crate) mod path;
 pub(crate) mod points;
@@ -15,9 +14,13 @@ pub(crate) mod timed;
 pub(crate) mod uniform;
 
 use crate::base::error::PlanError;
+use crate::base::extreme;
+use crate::model::actuation;
+use crate::model::machine;
+use crate::model::workspace;
+use crate::model::workspace::PointBox;
 use task::{
-    CostSpec, EnergyDefinition, LengthMeasure, Orientation, PenaltyStyle, SearchBox, Task,
-    TimeSpec, invalid,
+    CostSpec, EnergyDefinition, LengthMeasure, Orientation, SearchBox, Task, TimeSpec, invalid,
 };
 
 /// A decision coordinate within this fraction of its range from a bound is reported
@@ -37,7 +40,6 @@ pub(crate) struct Bound {
     /// Its energy on its dense check, J.
     pub(crate) energy: f64,
 }
-
 
 /// A validated planning problem: robot, task, search box and integration grid.
 #[derive(Debug, Clone)]
@@ -67,7 +69,7 @@ pub struct Problem {
     energy: EnergyDefinition,
     /// The bound of `{"time-optimal": {"dominate_uniform": true}}` (`dominance.rs`):
     /// `None` otherwise.
-    dominance: Option<crate::model::problem::Bound>,
+    dominance: Option<Bound>,
 }
 
 impl Problem {
@@ -79,7 +81,7 @@ impl Problem {
     /// [`PlanError::Task`] naming the field (`start`, `goal`, `limits...`).
     pub fn new(task: Task, robot: Robot) -> Result<Self, PlanError> {
         task.validate()?;
-        let energy = crate::model::actuation::energy_definition(&task, &robot)?;
+        let energy = actuation::energy_definition(&task, &robot)?;
         let lim = task.limits;
         let x0 = Vector6::from(task.start);
         let xf = Vector6::from(task.goal);
@@ -90,7 +92,7 @@ impl Problem {
             let kin = robot
                 .kinematics(x)
                 .map_err(|e| invalid(name, format!("pose is not reachable: {e}")))?;
-            crate::model::machine::check_end(&robot, &kin, name)?;
+            machine::check_end(&robot, &kin, name)?;
             for (i, leg) in kin.legs.iter().enumerate() {
                 let l = measured_length(lim.length_applies_to, leg);
                 if l < lim.l_min || l > lim.l_max {
@@ -150,9 +152,7 @@ impl Problem {
         let grid = SampleGrid::simpson(n_segments, task.resolution.simpson_intervals)
             .map_err(|e| invalid("resolution.simpson_intervals", e.to_string()))?;
         let point_box = match task.search.resolved(&task.timing) {
-            SearchBox::Workspace => {
-                crate::model::workspace::point_box(&robot, &task, dim, dets[0].signum())
-            }
+            SearchBox::Workspace => workspace::point_box(&robot, &task, dim, dets[0].signum()),
             SearchBox::Margin => margin_box(&task, dim),
         };
         let mut lower = Vec::with_capacity(free_len + 1);
@@ -218,7 +218,7 @@ impl Problem {
             start: pick(&task.start),
             goal: pick(&task.goal),
             det_sign: dets[0].signum(),
-            near_zero_det: crate::base::extreme::near_zero_det_threshold(dets[0], dets[1]),
+            near_zero_det: extreme::near_zero_det_threshold(dets[0], dets[1]),
             robot,
             task,
             dim,
@@ -367,7 +367,7 @@ impl Problem {
     /// The same problem with the bound of `dominate_uniform` (`dominance.rs`): the swarm
     /// prices a travel time or energy above the bound's, and the final timing must meet
     /// it on the dense check.
-    pub(crate) fn with_dominance(&self, bound: crate::model::problem::Bound) -> Problem {
+    pub(crate) fn with_dominance(&self, bound: Bound) -> Problem {
         let mut p = self.clone();
         p.dominance = Some(bound);
         p
@@ -391,7 +391,7 @@ impl Problem {
     }
 
     /// The bound of `dominate_uniform`, once the uniform-clock plan is known.
-    pub(crate) fn dominance(&self) -> Option<&crate::model::problem::Bound> {
+    pub(crate) fn dominance(&self) -> Option<&Bound> {
         self.dominance.as_ref()
     }
 
@@ -461,7 +461,7 @@ impl Problem {
     /// The pseudo-cost of Eq. 31 and its parts for a decision vector.
     pub fn evaluate(&self, decision: &[f64]) -> Evaluation {
         if let task::TimingSpec::TimeOptimal(o) = &self.task.timing {
-            return crate::model::problem::timed::evaluate(self, decision, o);
+            return self.evaluate_time_optimal(decision, o);
         }
         if self.time_from_shape() {
             return self.evaluate_shortest(decision);
@@ -472,7 +472,7 @@ impl Problem {
 
 /// The box of `"search": {"box": "margin"}`: the box spanned by start and goal, widened
 /// by `position_margin` (positions) and `angle_margin` (angles).
-fn margin_box(task: &Task, dim: usize) -> crate::model::workspace::PointBox {
+fn margin_box(task: &Task, dim: usize) -> PointBox {
     let (mut lower, mut upper) = (Vec::new(), Vec::new());
     for c in 0..dim {
         let margin = if c < 3 {
@@ -483,7 +483,7 @@ fn margin_box(task: &Task, dim: usize) -> crate::model::workspace::PointBox {
         lower.push(task.start[c].min(task.goal[c]) - margin);
         upper.push(task.start[c].max(task.goal[c]) + margin);
     }
-    crate::model::workspace::PointBox { lower, upper }
+    PointBox { lower, upper }
 }
 
 impl pso::Objective for Problem {

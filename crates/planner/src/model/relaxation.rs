@@ -8,6 +8,8 @@
 //! (docs/planner.md, "Continuation from a relaxed force limit"). The factor that makes a
 //! timing exist falls to 1 at the class's edge.
 
+use crate::base::path_point;
+
 /// Largest factor tried on the force limits; a path that is not timeable with it is priced
 /// by it and its static excess.
 pub(crate) const MAX_FORCE_FACTOR: f64 = 1e3;
@@ -26,7 +28,7 @@ fn relaxed(tp: &topp::Problem, factor: f64) -> Option<topp::Problem> {
     let mut cons = Vec::with_capacity(n * tp.per_point());
     for i in 0..n {
         cons.extend(tp.constraints(i).iter().enumerate().map(|(k, c)| {
-            if crate::base::path_point::is_force_constraint(k) {
+            if path_point::is_force_constraint(k) {
                 topp::Constraint {
                     lo: c.lo * factor,
                     hi: c.hi * factor,
@@ -69,7 +71,7 @@ pub(crate) fn timeable_force_factor(tp: &topp::Problem) -> Option<f64> {
 mod tests {
     use super::*;
     use crate::base::penalty::SIGN_FLIP_NODE_PENALTY;
-    use crate::model::problem;
+    use crate::model::problem::timed::tests::problem;
     use crate::model::problem::timed::tests::time_plan_path;
 
     /// Three grid points (the path at rest at both ends) with one force constraint each,
@@ -127,9 +129,15 @@ mod tests {
     #[test]
     fn only_the_force_slots_are_relaxed() {
         // The slots relaxed are the ones the timing's errors name as force limits.
-        for k in 0..crate::base::path_point::CONSTRAINTS_PER_POINT + crate::base::path_point::TOLERANCE_CONSTRAINTS {
+        for k in 0..crate::base::path_point::CONSTRAINTS_PER_POINT
+            + crate::base::path_point::TOLERANCE_CONSTRAINTS
+        {
             let named = crate::base::path_point::constraint_name(k).starts_with("f_max");
-            assert_eq!(crate::base::path_point::is_force_constraint(k), named, "slot {k}");
+            assert_eq!(
+                crate::base::path_point::is_force_constraint(k),
+                named,
+                "slot {k}"
+            );
         }
         let tp = static_problem(2.0);
         let r = relaxed(&tp, 3.0).unwrap();
@@ -167,7 +175,8 @@ mod tests {
             assert_eq!(e.cost, 30.0, "a path with no timing costs the time bound");
             // The evaluation's own grid: 150 equal intervals at the node margin.
             let path = crate::model::problem::path::path_of(&p, &x);
-            let (grid, points) = crate::model::problem::path::uniform_points(&p, &path, 150).unwrap();
+            let (grid, points) =
+                crate::model::problem::path::uniform_points(&p, &path, 150).unwrap();
             let m = p.task().resolution.node_margin;
             let tp = crate::model::problem::path::timing_problem(&p, &grid, &points, m).unwrap();
             assert!(topp::solve(&tp, &topp::Options::default()).is_err());

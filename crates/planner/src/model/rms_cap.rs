@@ -50,7 +50,7 @@ impl CappedTiming {
 
 /// Per leg `∫f_i²dt / T` of a grid timing (trapezoid, node `j` with the `s̈` of the
 /// interval it starts, the last node the last interval's: `thermal.rs`'s rule).
-pub(super) fn mean_squares(points: &[PathPoint], sol: &topp::Solution) -> [f64; 6] {
+pub(crate) fn mean_squares(points: &[PathPoint], sol: &topp::Solution) -> [f64; 6] {
     let n = sol.u.len();
     let node = |j: usize| {
         let pt = &points[j];

@@ -25,44 +25,17 @@
 
 use std::sync::atomic::AtomicBool;
 
-use serde::Serialize;
+use crate::plan::report::DominanceReport;
 
-use crate::base::penalty::Evaluation;
-use crate::base::penalty::penalty;
-use crate::base::penalty::pseudo_cost_of;
-use task::EnergyDefinition;
-use crate::plan::report::Plan;
-use crate::model::problem::Problem;
-use crate::plan::report::Progress;
-use task::TimingSpec;
 use crate::model::problem::Bound;
+use crate::model::problem::Problem;
 use crate::model::problem::price::dominates;
 use crate::model::problem::price::energy_of;
-
-/// What `dominate_uniform` compared and kept (`summary.json` `dominance`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DominanceReport {
-    /// The uniform-clock plan's travel time, s.
-    pub uniform_t_f: f64,
-    /// Its energy on the dense check (the task's definition), J.
-    pub uniform_energy_j: f64,
-    /// Its mixed cost `μλ·T + (1 − μ)E` of those two.
-    pub uniform_cost: f64,
-    /// Whether it passed its dense check.
-    pub uniform_feasible: bool,
-    /// The time-optimal plan's travel time, s.
-    pub option_t_f: f64,
-    /// Its energy on the dense check, J.
-    pub option_energy_j: f64,
-    /// Its mixed cost.
-    pub option_cost: f64,
-    /// Whether it passed its dense check.
-    pub option_feasible: bool,
-    /// `"option plan"` (the second plan: feasible, no slower and no more energy; its
-    /// final timing is whichever candidate won, `timing` absent where it is the uniform
-    /// clock on its path) or `"uniform-clock plan"` (the first plan).
-    pub kept: String,
-}
+use crate::plan::pipeline;
+use crate::plan::report::Plan;
+use crate::plan::report::Progress;
+use crate::retime::final_plan;
+use task::TimingSpec;
 
 /// Whether the task asks for it.
 pub(crate) fn requested(problem: &Problem) -> bool {
@@ -73,11 +46,11 @@ pub(crate) fn requested(problem: &Problem) -> bool {
 /// Travel time, energy and mixed cost of a plan on its rows and dense check.
 fn measured(problem: &Problem, plan: &Plan) -> (f64, f64, f64) {
     let t = plan.rows.last().map_or(0.0, |r| r.row.t) - plan.rows.first().map_or(0.0, |r| r.row.t);
-    let e = crate::retime::final_plan::dense_energy(problem, &plan.rows, &plan.check);
+    let e = final_plan::dense_energy(problem, &plan.rows, &plan.check);
     (
         t,
         e,
-        crate::retime::final_plan::dense_cost(problem, &plan.rows, &plan.check),
+        final_plan::dense_cost(problem, &plan.rows, &plan.check),
     )
 }
 
@@ -89,7 +62,7 @@ pub(crate) fn plan(
 ) -> Result<Option<Plan>, pso::PsoError> {
     let uniform = problem.with_uniform_clock();
     let Some(first) =
-        crate::plan::pipeline::plan_from(&uniform, &mut progress, stop, uniform.straight_line_guess())?
+        pipeline::plan_from(&uniform, &mut progress, stop, uniform.straight_line_guess())?
     else {
         return Ok(None);
     };
@@ -105,7 +78,7 @@ pub(crate) fn plan(
     };
     let option = problem.with_dominance(bound);
     let Some(mut second) =
-        crate::plan::pipeline::plan_from(&option, &mut progress, stop, first.decision.clone())?
+        pipeline::plan_from(&option, &mut progress, stop, first.decision.clone())?
     else {
         return Ok(None);
     };

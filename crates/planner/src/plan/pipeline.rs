@@ -2,14 +2,26 @@
 //! constraint-point rounds and their repairs (global restart, basin fallback, cheaper
 //! basin, polish), and the final timing and dense check.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use crate::base::search_settings;
+use crate::check::dense;
+use crate::check::instants;
 use crate::model::problem::Problem;
+use crate::model::problem::points;
 use crate::plan::report::OptimizerReport;
 use crate::plan::report::Plan;
 use crate::plan::report::Progress;
+use crate::retime::final_plan;
 use crate::search::global::GlobalOutcome;
 use crate::search::global::global_stage;
+use crate::search::refine;
+use crate::search::rounds;
+use crate::search::rounds::BasinFallback;
+use crate::search::rounds::CheaperBasin;
+use crate::search::rounds::GlobalRestart;
+use crate::search::rounds::PolishReport;
+use crate::search::rounds::RoundsOutcome;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 
 /// [`plan_with_stop`] with `guess` as the swarm's particle 0 (the straight line, or
 /// under `dominate_uniform` the uniform-clock plan's decision).
@@ -21,7 +33,7 @@ pub(crate) fn plan_from(
 ) -> Result<Option<Plan>, pso::PsoError> {
     let stopped = || stop.load(Ordering::Relaxed);
     let start = Instant::now();
-    let mut settings = crate::base::search_settings::swarm(&problem.task().optimizer);
+    let mut settings = search_settings::swarm(&problem.task().optimizer);
     settings.seed = problem.task().seed;
     settings.record_history = true;
     let max_iterations = settings.max_iterations;
@@ -64,7 +76,7 @@ pub(crate) fn plan_from(
     // Continuous-feasibility stage (rounds.rs): constraint-point rounds from the refined
     // point. `best` is the final decision vector.
     let refined_cost = problem.evaluate(&refined).pseudo_cost;
-    let mut rounds = crate::search::rounds::constraint_rounds(problem, refined);
+    let mut rounds = rounds::constraint_rounds(problem, refined);
     if restart_needed(&rounds) {
         rounds = global_restart(&settings, rounds)?;
     }
@@ -76,10 +88,10 @@ pub(crate) fn plan_from(
     }
     let (problem, best) = (&rounds.problem, rounds.decision.clone());
     let evaluation = problem.evaluate(&best);
-    let (rows, check, timing, output_samples) = match crate::retime::final_plan::final_rows(problem, &best) {
+    let (rows, check, timing, output_samples) = match final_plan::final_rows(problem, &best) {
         Some((rows, mut check, timing)) => {
-            crate::check::instants::apply_det_refinement(problem, &best, &mut check);
-            crate::check::dense::fill(problem, &rows, &mut check);
+            instants::apply_det_refinement(problem, &best, &mut check);
+            dense::fill(problem, &rows, &mut check);
             let n = check.samples;
             (rows, check, timing, n)
         }
@@ -87,14 +99,14 @@ pub(crate) fn plan_from(
             // The rounds' last dense check is of this decision: not repeated.
             let (dense_rows, mut check) = match rounds.checked {
                 Some(c) => c,
-                None => crate::check::instants::dense_check(problem, &best),
+                None => instants::dense_check(problem, &best),
             };
-            crate::check::dense::fill(problem, &dense_rows, &mut check);
+            dense::fill(problem, &dense_rows, &mut check);
             let n = problem.task().resolution.output_samples;
             let rows = if n == check.samples {
                 dense_rows // the same instants
             } else {
-                crate::check::dense::sample(problem, &best, n).0
+                dense::sample(problem, &best, n).0
             };
             (rows, check, None, n)
         }
@@ -138,7 +150,7 @@ pub(crate) fn plan_from(
 
 /// Whether the rounds ended infeasible with constraint points in use, the case for
 /// [`global_restart`] (without points the restart would see the same problem).
-fn restart_needed(rounds: &crate::search::rounds::RoundsOutcome) -> bool {
+fn restart_needed(rounds: &RoundsOutcome) -> bool {
     rounds.checked.as_ref().is_some_and(|(_, c)| !c.feasible) && !rounds.report.points.is_empty()
 }
 
@@ -150,8 +162,8 @@ fn restart_needed(rounds: &crate::search::rounds::RoundsOutcome) -> bool {
 /// Either way `global_restart` of the report says what it did.
 fn global_restart(
     settings: &pso::Settings,
-    mut rounds: crate::search::rounds::RoundsOutcome,
-) -> Result<crate::search::rounds::RoundsOutcome, pso::PsoError> {
+    mut rounds: RoundsOutcome,
+) -> Result<RoundsOutcome, pso::PsoError> {
     let mut again = settings.clone();
     again.seed = settings.seed.wrapping_add(1);
     again.record_history = false;
@@ -163,9 +175,9 @@ fn global_restart(
         pso::NoObserver,
         &AtomicBool::new(false),
     )?;
-    let second = crate::search::rounds::constraint_rounds(with_points, stage.refined);
+    let second = rounds::constraint_rounds(with_points, stage.refined);
     let feasible = second.feasible();
-    let restart = crate::search::rounds::GlobalRestart {
+    let restart = GlobalRestart {
         feasible,
         evaluations: stage.swarm.evaluations
             + stage.refine.map_or(0, |r| r.evaluations)
@@ -174,7 +186,7 @@ fn global_restart(
     if feasible {
         let mut report = second.report.clone();
         report.after(&rounds.report);
-        rounds = crate::search::rounds::RoundsOutcome { report, ..second };
+        rounds = RoundsOutcome { report, ..second };
     }
     rounds.report.global_restart = Some(restart);
     Ok(rounds)
@@ -195,20 +207,20 @@ fn global_restart(
 /// `basin_fallback` says what was done (absent when nothing was).
 fn basin_fallback(
     problem: &Problem,
-    mut rounds: crate::search::rounds::RoundsOutcome,
+    mut rounds: RoundsOutcome,
     alternatives: &[Vec<f64>],
-) -> crate::search::rounds::RoundsOutcome {
+) -> RoundsOutcome {
     let infeasible = rounds.checked.as_ref().is_some_and(|(_, c)| !c.feasible);
     if !infeasible || alternatives.is_empty() {
         return rounds;
     }
     let mut evaluations = 0;
     for (k, x) in alternatives.iter().enumerate() {
-        let mut other = crate::search::rounds::constraint_rounds(problem, x.clone());
+        let mut other = rounds::constraint_rounds(problem, x.clone());
         evaluations += other.report.evaluations;
         if other.feasible() {
             other.report.after(&rounds.report);
-            other.report.basin_fallback = Some(crate::search::rounds::BasinFallback {
+            other.report.basin_fallback = Some(BasinFallback {
                 tried: k + 1,
                 feasible: true,
                 evaluations,
@@ -216,7 +228,7 @@ fn basin_fallback(
             return other;
         }
     }
-    rounds.report.basin_fallback = Some(crate::search::rounds::BasinFallback {
+    rounds.report.basin_fallback = Some(BasinFallback {
         tried: alternatives.len(),
         feasible: false,
         evaluations,
@@ -238,17 +250,17 @@ fn basin_fallback(
 /// was); when kept, the report adds the first rounds to the new ones.
 fn cheaper_basin(
     problem: &Problem,
-    rounds: crate::search::rounds::RoundsOutcome,
+    rounds: RoundsOutcome,
     alternatives: &[Vec<f64>],
     refined_cost: f64,
-) -> crate::search::rounds::RoundsOutcome {
+) -> RoundsOutcome {
     let Some(cheaper) = alternatives.first() else {
         return rounds;
     };
     if !rounds.feasible() || problem.evaluate(cheaper).pseudo_cost >= refined_cost {
         return rounds;
     }
-    let other = crate::search::rounds::constraint_rounds(problem, cheaper.clone());
+    let other = rounds::constraint_rounds(problem, cheaper.clone());
     let (mut rounds, repair) = keep_if_cheaper(rounds, other);
     rounds.report.cheaper_basin = Some(repair);
     rounds
@@ -259,9 +271,9 @@ fn cheaper_basin(
 /// adding `rounds`' ([`crate::search::rounds::RoundsReport::after`]). Returns the outcome kept
 /// and the repair's record.
 fn keep_if_cheaper(
-    rounds: crate::search::rounds::RoundsOutcome,
-    mut other: crate::search::rounds::RoundsOutcome,
-) -> (crate::search::rounds::RoundsOutcome, crate::search::rounds::CheaperBasin) {
+    rounds: RoundsOutcome,
+    mut other: RoundsOutcome,
+) -> (RoundsOutcome, CheaperBasin) {
     let evaluations = other.report.evaluations;
     let kept = other.feasible() && other.final_cost() < rounds.final_cost();
     let outcome = if kept {
@@ -270,7 +282,7 @@ fn keep_if_cheaper(
     } else {
         rounds
     };
-    (outcome, crate::search::rounds::CheaperBasin { kept, evaluations })
+    (outcome, CheaperBasin { kept, evaluations })
 }
 
 /// The optional polish (`search.polish`) after the constraint-point rounds, when they
@@ -289,23 +301,21 @@ fn keep_if_cheaper(
 /// repair the median stayed 0.40 % above the reference, with 4 passes 0.07 %, "Polish
 /// passes", docs/planner.md.) `polish` of the report says what the passes did and
 /// `polish_rounds` whether those rounds ran and were kept.
-fn polish_stage(
-    mut rounds: crate::search::rounds::RoundsOutcome,
-) -> Result<crate::search::rounds::RoundsOutcome, pso::PsoError> {
+fn polish_stage(mut rounds: RoundsOutcome) -> Result<RoundsOutcome, pso::PsoError> {
     if !rounds.feasible() {
         return Ok(rounds);
     }
     let passes = rounds.problem.task().search.polish_passes.max(1);
     let mut problem = rounds.problem.clone();
     let mut from = rounds.decision.clone();
-    let mut report = crate::search::rounds::PolishReport {
+    let mut report = PolishReport {
         passes: 0,
         points_added: 0,
         kept: false,
         evaluations: 0,
     };
     let last = loop {
-        let Some((x, r)) = crate::search::refine::polish(&problem, &from)? else {
+        let Some((x, r)) = refine::polish(&problem, &from)? else {
             return Ok(rounds);
         };
         report.passes += 1;
@@ -318,7 +328,7 @@ fn polish_stage(
         // The check the rounds use: under the time-optimal timing that of its final
         // timing (the uniform clock's check would not be the plan's), else the uniform
         // clock's.
-        let (rows, check, clock) = crate::retime::final_plan::rounds_check(&problem, &x);
+        let (rows, check, clock) = final_plan::rounds_check(&problem, &x);
         if check.feasible {
             // The first pass's point is cheaper than its start on the same problem.
             report.kept =
@@ -335,9 +345,9 @@ fn polish_stage(
         if report.passes >= passes {
             break x;
         }
-        let new = crate::search::rounds::violating_points(&problem, &rows, &check, &clock);
+        let new = rounds::violating_points(&problem, &rows, &check, &clock);
         let before = problem.constraint_points().len();
-        let points = crate::model::problem::points::merge_points(problem.constraint_points(), new);
+        let points = points::merge_points(problem.constraint_points(), new);
         if points.len() == before {
             break x; // nothing the penalties could see: the rounds decide
         }
@@ -345,7 +355,7 @@ fn polish_stage(
         problem = problem.with_constraint_points(points, problem.point_margin());
         from = x;
     };
-    let again = crate::search::rounds::constraint_rounds(&problem, last);
+    let again = rounds::constraint_rounds(&problem, last);
     let (mut rounds, repair) = keep_if_cheaper(rounds, again);
     rounds.report.polish_rounds = Some(repair);
     rounds.report.polish = Some(report);

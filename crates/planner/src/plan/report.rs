@@ -9,7 +9,6 @@ use crate::base::penalty::ViolationCounts;
 use crate::base::trajectory::EvaluatedRow;
 use crate::check::dense::DenseCheck;
 use crate::model::problem::Problem;
-use crate::plan::dominance::DominanceReport;
 use crate::retime::report::TimingReport;
 use crate::search::global::StartReport;
 use crate::search::refine::RefineReport;
@@ -40,15 +39,15 @@ pub struct Plan {
     /// All `n + 3` control points of the path.
     pub control_points: Vec<Vec<f64>>,
     /// The final time-optimal timing (under `"timing": "time-optimal"`).
-    pub timing: Option<crate::retime::report::TimingReport>,
+    pub timing: Option<TimingReport>,
     /// Decision coordinates that finished on their bound (see [`Problem::on_bound`]).
     pub on_bound: Vec<String>,
     /// What the constraint-point rounds did.
-    pub constraint_rounds: crate::search::rounds::RoundsReport,
+    pub constraint_rounds: RoundsReport,
     /// What the local refinement after the swarm did (`None` with `"refine": false`).
-    pub refine: Option<crate::search::refine::RefineReport>,
+    pub refine: Option<RefineReport>,
     /// Under `dominate_uniform`: the two plans compared and the one kept (`dominance.rs`).
-    pub dominance: Option<crate::plan::dominance::DominanceReport>,
+    pub dominance: Option<DominanceReport>,
 }
 
 /// Optimiser statistics for the summary.
@@ -69,7 +68,6 @@ pub struct OptimizerReport {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub restarts: Vec<StartReport>,
 }
-
 
 /// Progress of a plan, for a progress bar.
 #[derive(Debug, Clone, Copy)]
@@ -141,26 +139,26 @@ pub struct Summary {
     /// check's samples under the time-optimal timing).
     pub output_samples: usize,
     /// Violations at the Simpson nodes the optimiser saw.
-    pub node_violations: crate::base::penalty::ViolationCounts,
+    pub node_violations: ViolationCounts,
     /// Optimiser statistics.
     pub optimizer: OptimizerReport,
     /// All `n + 3` control points `[px, py, pz, ψ, θ, φ]`.
     pub control_points: Vec<Vec<f64>>,
     /// The final time-optimal timing (under `"timing": "time-optimal"`; absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub timing: Option<crate::retime::report::TimingReport>,
+    pub timing: Option<TimingReport>,
     /// Decision coordinates (`P3.z`, `t_f`, …) that finished within
     /// [`crate::model::problem::ON_BOUND_FRACTION`] of their range from a bound of the search box.
     pub on_bound: Vec<String>,
     /// What the constraint-point rounds did.
-    pub constraint_rounds: crate::search::rounds::RoundsReport,
+    pub constraint_rounds: RoundsReport,
     /// The local refinement stage (absent with `"refine": false`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub refine: Option<crate::search::refine::RefineReport>,
+    pub refine: Option<RefineReport>,
     /// Under `dominate_uniform`: the uniform-clock and time-optimal plans compared and the
     /// one kept (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub dominance: Option<crate::plan::dominance::DominanceReport>,
+    pub dominance: Option<DominanceReport>,
 }
 
 impl Plan {
@@ -205,4 +203,29 @@ impl Plan {
             dominance: self.dominance.clone(),
         }
     }
+}
+
+/// What `dominate_uniform` compared and kept (`summary.json` `dominance`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DominanceReport {
+    /// The uniform-clock plan's travel time, s.
+    pub uniform_t_f: f64,
+    /// Its energy on the dense check (the task's definition), J.
+    pub uniform_energy_j: f64,
+    /// Its mixed cost `μλ·T + (1 − μ)E` of those two.
+    pub uniform_cost: f64,
+    /// Whether it passed its dense check.
+    pub uniform_feasible: bool,
+    /// The time-optimal plan's travel time, s.
+    pub option_t_f: f64,
+    /// Its energy on the dense check, J.
+    pub option_energy_j: f64,
+    /// Its mixed cost.
+    pub option_cost: f64,
+    /// Whether it passed its dense check.
+    pub option_feasible: bool,
+    /// `"option plan"` (the second plan: feasible, no slower and no more energy; its
+    /// final timing is whichever candidate won, `timing` absent where it is the uniform
+    /// clock on its path) or `"uniform-clock plan"` (the first plan).
+    pub kept: String,
 }

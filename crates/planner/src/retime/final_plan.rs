@@ -3,15 +3,20 @@
 //! clock, the slowed optimum and the mixed-cost optimum of `mixed.rs`), its rows and
 //! dense check, and the check the constraint-point rounds work from.
 
-use crate::model::problem::timed::evaluate_optimal;
-use crate::retime::mixed;
-use crate::model::problem::timed::uniform_is_better;
-use task::{TimeOptimalOptions, TimingSpec};
-use crate::model::problem::Problem;
 use crate::base::error;
+use crate::base::trajectory::EvaluatedRow;
+use crate::check::dense;
+use crate::check::dense::DenseCheck;
+use crate::check::instants;
+use crate::model::problem::Problem;
 use crate::model::problem::path;
+use crate::model::problem::price;
+use crate::model::problem::timed::evaluate_optimal;
+use crate::model::problem::timed::uniform_is_better;
+use crate::retime::mixed;
 use crate::retime::{report, sampling, solve, types};
 use task::{CostSpec, EnergyDefinition};
+use task::{TimeOptimalOptions, TimingSpec};
 
 /// Re-timings [`finish`] may spend slowing a time-optimal timing whose dense check finds
 /// `l̇` or `l̈` above the limit.
@@ -21,7 +26,7 @@ pub(crate) const DENSE_SLOWDOWN_AIM: f64 = 1e-3;
 
 /// The uniform slow-down that brings a dense check's worst `l̇` and `l̈` to their limits:
 /// `l̇` scales with `1/κ` and `l̈` with `1/κ²` (≤ 1 when both hold).
-pub(crate) fn rate_overshoot(check: &crate::check::dense::DenseCheck, limits: &task::Limits) -> f64 {
+pub(crate) fn rate_overshoot(check: &DenseCheck, limits: &task::Limits) -> f64 {
     (check.max_ldot.value / limits.ldot_max).max((check.max_lddot.value / limits.lddot_max).sqrt())
 }
 /// A larger ratio is no between-point overshoot but a timing that is wrong; left to the
@@ -140,11 +145,7 @@ impl Clock {
 }
 
 /// The final rows of a plan, their dense check and the timing report.
-type FinalRows = (
-    Vec<crate::base::trajectory::EvaluatedRow>,
-    crate::check::dense::DenseCheck,
-    Option<report::TimingReport>,
-);
+type FinalRows = (Vec<EvaluatedRow>, DenseCheck, Option<report::TimingReport>);
 
 /// Rows, dense check and timing report of the final plan under the time-optimal timing;
 /// `None` under the uniform clock. If the best path cannot be re-timed (the swarm found
@@ -156,8 +157,8 @@ pub(crate) fn final_rows(problem: &Problem, decision: &[f64]) -> Option<FinalRow
 
 /// [`FinalRows`] and the clock of the rows.
 type ClockedRows = (
-    Vec<crate::base::trajectory::EvaluatedRow>,
-    crate::check::dense::DenseCheck,
+    Vec<EvaluatedRow>,
+    DenseCheck,
     Option<report::TimingReport>,
     Clock,
 );
@@ -179,8 +180,8 @@ fn final_rows_with_clock(problem: &Problem, decision: &[f64]) -> Option<ClockedR
         }
         Err(e) => {
             let n = problem.task().resolution.check_samples;
-            let (rows, failed) = crate::check::dense::sample(problem, decision, n);
-            let mut check = crate::check::dense::check(problem, &rows, failed);
+            let (rows, failed) = dense::sample(problem, decision, n);
+            let mut check = dense::check(problem, &rows, failed);
             check.feasible = false;
             check
                 .violations
@@ -201,27 +202,19 @@ fn final_rows_with_clock(problem: &Problem, decision: &[f64]) -> Option<ClockedR
 /// [`uniform_is_better`], if none does; under `dominate_uniform` those no worse than the
 /// uniform-clock plan first). `None` = the uniform clock.
 fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> Option<ClockedRows> {
-    let (rows_u, check_u) = crate::check::instants::dense_check(problem, decision);
+    let (rows_u, check_u) = instants::dense_check(problem, decision);
     let tf_u = problem.travel_time(decision);
-    let entry =
-        |name: &str, rows: &[crate::base::trajectory::EvaluatedRow], check: &crate::check::dense::DenseCheck| {
-            report::TimingCandidate {
-                timing: name.into(),
-                t_f: rows.last().map_or(0.0, |r| r.row.t),
-                energy_j: dense_energy(problem, rows, check),
-                cost: dense_cost(problem, rows, check),
-                feasible: check.feasible,
-            }
-        };
+    let entry = |name: &str, rows: &[EvaluatedRow], check: &DenseCheck| report::TimingCandidate {
+        timing: name.into(),
+        t_f: rows.last().map_or(0.0, |r| r.row.t),
+        energy_j: dense_energy(problem, rows, check),
+        cost: dense_cost(problem, rows, check),
+        feasible: check.feasible,
+    };
     // Under `dominate_uniform` a candidate no slower and no costlier in energy than the
     // uniform-clock plan beats any that is not (`dominance.rs`); the cost decides among
     // equals. Without it every candidate dominates.
-    let key = |e: &report::TimingCandidate| {
-        (
-            !crate::model::problem::price::dominates(problem, e.t_f, e.energy_j),
-            e.cost,
-        )
-    };
+    let key = |e: &report::TimingCandidate| (!price::dominates(problem, e.t_f, e.energy_j), e.cost);
     let mut compared = vec![entry("uniform", &rows_u, &check_u)];
     let mut best: Option<((bool, f64), Option<Candidate>)> =
         check_u.feasible.then(|| (key(&compared[0]), None));
@@ -238,7 +231,7 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
     ];
     for (name, c) in candidates {
         let Some(mut c) = c else { continue };
-        crate::check::instants::apply_det_refinement(problem, decision, &mut c.0.check);
+        instants::apply_det_refinement(problem, decision, &mut c.0.check);
         let e = entry(name, &c.0.rows, &c.0.check);
         let k = key(&e);
         compared.push(e);
@@ -259,7 +252,7 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
         && best.as_ref().is_none_or(|b| b.0.0)
     {
         let (mut lo, mut hi) = (0.0, mu);
-        for _ in 0..crate::model::problem::price::BISECTION_STEPS {
+        for _ in 0..price::BISECTION_STEPS {
             let m = 0.5 * (lo + hi);
             let Ok(mut c) =
                 mixed_timing_weighted(problem, decision, o, m * problem.lambda(), 1.0 - m)
@@ -267,7 +260,7 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
                 hi = m;
                 continue;
             };
-            crate::check::instants::apply_det_refinement(problem, decision, &mut c.0.check);
+            instants::apply_det_refinement(problem, decision, &mut c.0.check);
             c.1.method = format!(
                 "mixed-cost optimal at mu {m:.4} (dynamic programming, energy bound of dominate_uniform)"
             );
@@ -322,11 +315,7 @@ type Candidate = (types::Retimed, report::TimingReport);
 
 /// The mixed cost `μλ·T + (1 − μ)·E` of sampled rows (trapezoid in time; electrical
 /// energy from the dense actuator check).
-pub(crate) fn dense_cost(
-    problem: &Problem,
-    rows: &[crate::base::trajectory::EvaluatedRow],
-    check: &crate::check::dense::DenseCheck,
-) -> f64 {
+pub(crate) fn dense_cost(problem: &Problem, rows: &[EvaluatedRow], check: &DenseCheck) -> f64 {
     let (mu, lambda) = match problem.task().cost {
         CostSpec::Mixed { mu, .. } => (mu, problem.lambda()),
         _ => (1.0, 1.0),
@@ -336,12 +325,8 @@ pub(crate) fn dense_cost(
 }
 
 /// The energy of the task's definition over sampled rows (trapezoid in time).
-pub(crate) fn dense_energy(
-    problem: &Problem,
-    rows: &[crate::base::trajectory::EvaluatedRow],
-    check: &crate::check::dense::DenseCheck,
-) -> f64 {
-    let trap = |f: &dyn Fn(&crate::base::trajectory::EvaluatedRow) -> f64| {
+pub(crate) fn dense_energy(problem: &Problem, rows: &[EvaluatedRow], check: &DenseCheck) -> f64 {
+    let trap = |f: &dyn Fn(&EvaluatedRow) -> f64| {
         rows.windows(2)
             .map(|w| 0.5 * (f(&w[0]) + f(&w[1])) * (w[1].row.t - w[0].row.t))
             .sum::<f64>()
@@ -398,7 +383,7 @@ fn mixed_timing_weighted(
     let samples = problem.task().resolution.check_samples;
     let rate_hz = (samples - 1) as f64 / g.solution.total_time;
     let (rows, failed) = sampling::sample_uniform(problem, &path, &g.solution, rate_hz, 1.0);
-    let check = crate::check::dense::check(problem, &rows, failed);
+    let check = dense::check(problem, &rows, failed);
     // Three inner samples per interval, as the re-timing's own interval check.
     let interval_check = sampling::check_intervals(problem, &path, &g.solution, 3);
     let r = types::Retimed {
@@ -436,18 +421,14 @@ fn mixed_timing_weighted(
 pub(crate) fn rounds_check(
     problem: &Problem,
     decision: &[f64],
-) -> (
-    Vec<crate::base::trajectory::EvaluatedRow>,
-    crate::check::dense::DenseCheck,
-    Clock,
-) {
+) -> (Vec<EvaluatedRow>, DenseCheck, Clock) {
     match final_rows_with_clock(problem, decision) {
         Some((rows, mut check, _, clock)) => {
-            crate::check::instants::apply_det_refinement(problem, decision, &mut check);
+            instants::apply_det_refinement(problem, decision, &mut check);
             (rows, check, clock)
         }
         None => {
-            let (rows, check) = crate::check::instants::dense_check(problem, decision);
+            let (rows, check) = instants::dense_check(problem, decision);
             (rows, check, Clock::Uniform(problem.travel_time(decision)))
         }
     }

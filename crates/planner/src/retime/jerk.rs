@@ -15,6 +15,7 @@ use serde::Serialize;
 
 use crate::base::path_point::PathPoint;
 use crate::base::trajectory::EvaluatedRow;
+use crate::retime::rms_dp::RmsTiming;
 
 /// Relative tightening of the jerk limit inside the solve: the jerk varies inside an
 /// interval (with `ṡ` and the path's `l'''`), and the solve bounds it at the interval
@@ -81,7 +82,7 @@ pub struct JerkReport {
 /// As [`topp::Problem::new`] (unreachable for a problem that was valid).
 pub(crate) fn rms_envelope(
     tp: &topp::Problem,
-    rt: &crate::retime::rms_dp::RmsTiming,
+    rt: &RmsTiming,
 ) -> Result<topp::Problem, topp::ToppError> {
     let sol = &rt.solution;
     let k2 = 1.0 / (rt.slowdown * rt.slowdown);

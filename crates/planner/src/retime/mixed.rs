@@ -23,8 +23,8 @@
 
 use dynamics::nalgebra::Vector6;
 
-use crate::model::problem::Problem;
 use crate::base::path_point::PathPoint;
+use crate::model::problem::Problem;
 use task::EnergyDefinition;
 
 /// A timing on the grid and its parts.

@@ -2,12 +2,14 @@
 
 use serde::Serialize;
 
-use crate::retime::types::IntervalCheck;
+use crate::retime::types::ThermalReport;
+
+use crate::base::trajectory::EvaluatedRow;
 use crate::retime::jerk::JerkReport;
+use crate::retime::types::IntervalCheck;
 use crate::retime::types::RetimeOptions;
 use crate::retime::types::Retimed;
 use crate::retime::types::SmoothReport;
-use crate::base::trajectory::EvaluatedRow;
 
 /// The `timing` section of `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -57,46 +59,6 @@ pub struct TimingReport {
     /// dense check (the kept one has the lowest cost among the feasible).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub candidates: Vec<TimingCandidate>,
-}
-
-/// How a re-timing met the RMS (thermal) limit where it bound the time-optimal timing
-/// (`summary.json` `timing.thermal`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ThermalReport {
-    /// The kept timing: `uniform slow-down`, `force cap` or `rms-constrained dynamic
-    /// programming`.
-    pub method: String,
-    /// Travel time of the time-optimal timing slowed uniformly to meet the rating, s
-    /// (`None`: no uniform slow-down meets it).
-    pub t_f_slowdown: Option<f64>,
-    /// Travel time of the RMS-limited DP timing (after its own residual slow-down), s
-    /// (`None`: no DP timing met the rating).
-    pub t_f_dp: Option<f64>,
-    /// Whether the DP timing passed the dense check (`None`: not sampled, it was slower).
-    pub dp_feasible: Option<bool>,
-    /// The kept DP timing's multiplier `ν`.
-    pub multiplier: Option<f64>,
-    /// The Lagrangian dual bound of the DP's coarse stage, s: no timing of that stage's
-    /// family (its full-range levels of `ṡ²`) that meets the RMS rating is faster (weak
-    /// duality). The refinement bands hold timings outside that family, so the kept DP
-    /// timing may be faster than this.
-    pub dual_bound: Option<f64>,
-    /// DP solves of the multiplier's bisection.
-    pub dp_solves: usize,
-    /// Levels of `ṡ²` per grid point of the DP's coarse stage (each refinement band has
-    /// 64 more around the fastest timing so far).
-    pub dp_levels: usize,
-    /// Wall time of the DP and its bisection, s.
-    pub dp_time_s: f64,
-    /// Travel time of the fastest force-capped optimum that meets the rating (after its
-    /// slow-down), s (`None`: no member meets it).
-    pub t_f_force_cap: Option<f64>,
-    /// Its force cap `α` (fraction of the capped legs' force limits).
-    pub force_cap_beta: Option<f64>,
-    /// Whether it passed the dense check (`None`: not sampled).
-    pub force_cap_feasible: Option<bool>,
-    /// TOPP-RA solves of the force cap's bisection.
-    pub force_cap_solves: usize,
 }
 
 /// One timing of the final path compared under the mixed cost.

@@ -24,8 +24,8 @@
 //! that passes the dense check.
 
 use crate::base::path_point::PathPoint;
-use crate::model::thermal;
 use crate::model::problem::Problem;
+use crate::model::thermal;
 use crate::retime::mixed;
 
 /// Levels of `ṡ²` per grid point of the RMS DP's coarse stage, per grid interval (at

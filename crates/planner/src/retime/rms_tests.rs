@@ -1,9 +1,14 @@
 //! Tests of the force-capped family (`rms_cap.rs`) and the coarse-to-fine RMS DP
 //! (`rms_dp.rs`) on the fixture path of `tests.rs`, rated so that the RMS limit binds.
 
+use super::*;
+use crate::base::path_point::PathPoint;
+use crate::model::problem::Problem;
+use crate::model::problem::path::{path_of, timing_problem, uniform_points};
+use crate::model::rms_cap::{self, fastest_capped};
+use crate::model::thermal;
 use crate::retime::tests::rated_at;
 use crate::retime::tests::small_options;
-use super::*;
 
 /// The rated problem's grid, path points, timing problem and time-optimal timing (the
 /// re-timing's margin, no refinement).

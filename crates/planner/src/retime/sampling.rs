@@ -5,11 +5,12 @@ use dynamics::InverseDynamics;
 use dynamics::nalgebra::Vector6;
 use spline::RestToRestSpline;
 
-use crate::retime::types::IntervalCheck;
-use crate::model::problem::path::geometry;
-use crate::model::problem::Problem;
+use crate::base::path_point;
 use crate::base::trajectory::EvaluatedRow;
 use crate::base::trajectory::TrajectoryRow;
+use crate::model::problem::Problem;
+use crate::model::problem::path::geometry;
+use crate::retime::types::IntervalCheck;
 
 /// The state of the timed path at `(s, ṡ, s̈)`.
 pub(super) fn state(
@@ -113,7 +114,7 @@ pub(super) fn interval_ratios<T: topp::Timing + ?Sized>(
     // faster (time_scaling.rs): forces `f_s + u·(f − f_s)`, rates `√u·l̇`, accelerations
     // `u·l̈` at `u = (1 + δ)^∓2`, `f_s` the forces at rest at the pose.
     let tol = lim.clock_tolerance;
-    let clocks = crate::base::path_point::tolerance_clocks(tol);
+    let clocks = path_point::tolerance_clocks(tol);
     (0..solution.grid().len() - 1)
         .map(|i| {
             let mut w: f64 = 0.0;

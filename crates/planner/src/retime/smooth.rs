@@ -11,6 +11,7 @@
 //! `κ²` in closed form.
 
 use crate::base::error::RetimeError;
+use crate::base::path_point;
 
 /// `∫_{s_i}^{s} x dσ` for piecewise-linear `x` on the grid, given the node integrals `f`.
 fn integral(sol: &topp::Solution, f: &[f64], s: f64) -> f64 {
@@ -66,7 +67,7 @@ pub(crate) fn smooth(
                 if !(need >= 0.0) || need.is_infinite() {
                     return Err(RetimeError::Timing(format!(
                         "the smoothed timing cannot be slowed into {} at s = {:.6}: its static part is at the limit",
-                        crate::base::path_point::constraint_name(k),
+                        path_point::constraint_name(k),
                         sol.s[p]
                     )));
                 }

@@ -4,12 +4,12 @@
 use std::time::Instant;
 
 use crate::base::error::RetimeError;
-use crate::check::dense::DenseCheck;
-use crate::check::dense::check;
-use crate::base::trajectory::EvaluatedRow;
-use crate::model::problem::Problem;
 use crate::base::path_point::PathPoint;
+use crate::check::dense;
+use crate::check::dense::check;
+use crate::model::problem::Problem;
 use crate::model::problem::path::path_of;
+use crate::model::problem::path::path_point;
 use crate::model::problem::path::timing_error;
 use crate::model::problem::path::timing_problem;
 use crate::model::problem::path::uniform_points;
@@ -17,18 +17,17 @@ use crate::model::rms_cap;
 use crate::model::thermal;
 use crate::retime::jerk;
 use crate::retime::jerk::JerkReport;
-use crate::retime::report::ThermalReport;
 use crate::retime::rms_dp;
 use crate::retime::sampling::check_intervals;
 use crate::retime::sampling::interval_ratios;
 use crate::retime::sampling::sample_uniform;
+use crate::retime::smooth;
 use crate::retime::types::MAX_RETIME_GRID;
 use crate::retime::types::MAX_RETIME_ROWS;
 use crate::retime::types::RetimeOptions;
 use crate::retime::types::Retimed;
 use crate::retime::types::SmoothReport;
-use crate::model::problem::path::path_point;
-use crate::retime::smooth;
+use crate::retime::types::ThermalReport;
 
 /// Re-time the path of `decision` time-optimally, sample it at `options.rate_hz` and
 /// dense-check it; the check has its `time_scaling` (time_scaling.rs).
@@ -42,7 +41,7 @@ pub fn retime(
     options: &RetimeOptions,
 ) -> Result<Retimed, RetimeError> {
     let mut r = retime_with(problem, decision, options, RmsStage::default())?;
-    crate::check::dense::fill(problem, &r.rows, &mut r.check);
+    dense::fill(problem, &r.rows, &mut r.check);
     Ok(r)
 }
 
@@ -424,7 +423,7 @@ pub(crate) fn retime_with(
                 break;
             }
             let (r, f) = sample_uniform(problem, &path, &sol, options.rate_hz, k);
-            let c = crate::check::dense::check(problem, &r, f);
+            let c = dense::check(problem, &r, f);
             if is_dp {
                 report.dp_feasible = Some(c.feasible);
             } else {

@@ -4,12 +4,12 @@
 
 use serde::Serialize;
 
+use crate::check::dense::DenseCheck;
+use crate::model::problem::Problem;
+use crate::retime::report::TimingReport;
 use crate::retime::types::DEFAULT_RETIME_MARGIN;
 use crate::retime::types::RetimeOptions;
 use crate::retime::types::Retimed;
-use crate::retime::report::TimingReport;
-use crate::check::dense::DenseCheck;
-use crate::model::problem::Problem;
 use task::TimeSpec;
 
 /// A field of a plan summary that is missing, malformed or does not match the task.

@@ -1,4 +1,8 @@
 use super::*;
+use crate::model::problem::Problem;
+use crate::model::problem::path::{path_of, path_point};
+use crate::retime::sampling::state;
+use crate::retime::solve::{RmsStage, retime_with};
 use task::Task;
 
 /// The shipped `time` task on the robot the fixture path below was planned on: the

@@ -6,7 +6,6 @@ use serde::Serialize;
 use crate::base::trajectory::EvaluatedRow;
 use crate::check::dense::DenseCheck;
 use crate::retime::jerk::JerkReport;
-use crate::retime::report::ThermalReport;
 
 /// Relative margin by which the re-timing tightens `l̇_max`, `l̈_max` and `f_max`, so that
 /// the sampled trajectory stays within the true limits between grid points: the
@@ -121,4 +120,44 @@ impl Retimed {
             None => &self.solution,
         }
     }
+}
+
+/// How a re-timing met the RMS (thermal) limit where it bound the time-optimal timing
+/// (`summary.json` `timing.thermal`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ThermalReport {
+    /// The kept timing: `uniform slow-down`, `force cap` or `rms-constrained dynamic
+    /// programming`.
+    pub method: String,
+    /// Travel time of the time-optimal timing slowed uniformly to meet the rating, s
+    /// (`None`: no uniform slow-down meets it).
+    pub t_f_slowdown: Option<f64>,
+    /// Travel time of the RMS-limited DP timing (after its own residual slow-down), s
+    /// (`None`: no DP timing met the rating).
+    pub t_f_dp: Option<f64>,
+    /// Whether the DP timing passed the dense check (`None`: not sampled, it was slower).
+    pub dp_feasible: Option<bool>,
+    /// The kept DP timing's multiplier `ν`.
+    pub multiplier: Option<f64>,
+    /// The Lagrangian dual bound of the DP's coarse stage, s: no timing of that stage's
+    /// family (its full-range levels of `ṡ²`) that meets the RMS rating is faster (weak
+    /// duality). The refinement bands hold timings outside that family, so the kept DP
+    /// timing may be faster than this.
+    pub dual_bound: Option<f64>,
+    /// DP solves of the multiplier's bisection.
+    pub dp_solves: usize,
+    /// Levels of `ṡ²` per grid point of the DP's coarse stage (each refinement band has
+    /// 64 more around the fastest timing so far).
+    pub dp_levels: usize,
+    /// Wall time of the DP and its bisection, s.
+    pub dp_time_s: f64,
+    /// Travel time of the fastest force-capped optimum that meets the rating (after its
+    /// slow-down), s (`None`: no member meets it).
+    pub t_f_force_cap: Option<f64>,
+    /// Its force cap `α` (fraction of the capped legs' force limits).
+    pub force_cap_beta: Option<f64>,
+    /// Whether it passed the dense check (`None`: not sampled).
+    pub force_cap_feasible: Option<bool>,
+    /// TOPP-RA solves of the force cap's bisection.
+    pub force_cap_solves: usize,
 }

@@ -5,8 +5,12 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use serde::Serialize;
 use crate::model::problem::Problem;
+use crate::search::basins;
+use crate::search::refine;
+use crate::search::refine::RefineReport;
+use crate::search::refine::subdivide;
+use serde::Serialize;
 
 /// One swarm of a multi-start global stage (`optimizer.restarts` of the summary).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -54,7 +58,7 @@ pub(crate) struct GlobalOutcome {
     /// The refined best point (the swarm's best with `"refine": false`).
     pub(crate) refined: Vec<f64>,
     /// The refinement's report (`None` with `"refine": false`).
-    pub(crate) refine: Option<crate::search::refine::RefineReport>,
+    pub(crate) refine: Option<RefineReport>,
     /// Every swarm run, the first included, under `search.restarts` > 0 or
     /// `search.starts` > 1 (empty otherwise).
     pub(crate) starts: Vec<StartReport>,
@@ -203,23 +207,21 @@ pub(crate) fn global_stage<B: pso::Observer>(
         pooled = p;
         best = &pooled;
     }
-    let basins = crate::search::basins::distinct_starts(
+    let basins = basins::distinct_starts(
         best,
         problem.bounds(),
         problem.task().search.basins,
         problem.shape_coordinates(),
     );
     let (mut refined, mut refine, mut alternatives) =
-        match crate::search::refine::refine_keeping_alternatives(problem, &basins)? {
+        match refine::refine_keeping_alternatives(problem, &basins)? {
             Some((x, report, others)) => (x, Some(report), others),
             None => (problem.project(&best.best_position), None, Vec::new()),
         };
     // A refined point that breaks a limit between the nodes: refine again with the
     // limits priced between them too (refine/subdivide.rs); its result replaces the
     // refined point and its candidates the alternatives.
-    if let Some(((x, _, others), sub)) =
-        crate::search::refine::subdivide::refine_subdivided(problem, &basins, &refined)?
-    {
+    if let Some(((x, _, others), sub)) = subdivide::refine_subdivided(problem, &basins, &refined)? {
         refined = x;
         alternatives = others;
         if let Some(r) = refine.as_mut() {

@@ -12,7 +12,10 @@ use std::time::Instant;
 use serde::Serialize;
 use task::{ContinuationSpec, RefineSpec, default_refine};
 
+use crate::base::search_settings;
+use crate::check::dense;
 use crate::model::problem::Problem;
+use crate::retime::final_plan;
 
 pub(crate) mod continuation;
 #[cfg(test)]
@@ -20,8 +23,6 @@ mod continuation_tests;
 #[cfg(test)]
 mod steps_tests;
 pub(crate) mod subdivide;
-pub use crate::search::refine::subdivide::SubdivisionReport;
-pub(crate) use crate::search::refine::subdivide::refine_subdivided;
 
 /// What the refinement did, for `summary.json` (`"refine"`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -121,7 +122,7 @@ pub(crate) fn refine_keeping_alternatives(
     refine_with(
         problem,
         starts,
-        crate::base::search_settings::cmaes(settings),
+        search_settings::cmaes(settings),
         &problem.task().search.extra_sigmas,
         problem.task().search.continuation.as_ref(),
         Acceptance::DenseCheck,
@@ -148,7 +149,7 @@ pub(crate) fn polish(
     if evaluations == 0 {
         return Ok(None);
     }
-    let base = crate::base::search_settings::cmaes(&match &problem.task().refine {
+    let base = search_settings::cmaes(&match &problem.task().refine {
         RefineSpec::On(s) => s.clone(),
         RefineSpec::Off => default_refine(),
     });
@@ -357,14 +358,28 @@ enum Acceptance {
 /// The plan's dense check of `x` (the time-optimal one under that timing), as
 /// [`crate::plan()`] runs it.
 fn dense_feasible(problem: &Problem, x: &[f64]) -> bool {
-    match crate::retime::final_plan::final_rows(problem, x) {
+    match final_plan::final_rows(problem, x) {
         Some((_, check, _)) => check.feasible,
         None => {
-            let (rows, failed) =
-                crate::check::dense::sample(problem, x, problem.task().resolution.check_samples);
-            crate::check::dense::check(problem, &rows, failed).feasible
+            let (rows, failed) = dense::sample(problem, x, problem.task().resolution.check_samples);
+            dense::check(problem, &rows, failed).feasible
         }
     }
+}
+
+/// `refine.subdivision` of `summary.json`: the second refinement's run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SubdivisionReport {
+    /// Constraint points it priced (the problem's own included).
+    pub points: usize,
+    /// Pseudo-cost of its result on the problem with those points.
+    pub cost_after: f64,
+    /// Its objective evaluations (every start's).
+    pub evaluations: u64,
+    /// Whether its result passes the dense check.
+    pub feasible: bool,
+    /// Wall time, s (not deterministic).
+    pub wall_time_s: f64,
 }
 
 #[cfg(test)]

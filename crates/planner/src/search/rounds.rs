@@ -16,11 +16,15 @@
 
 use serde::Serialize;
 
-use crate::model::problem::Problem;
-use crate::check::dense::DenseCheck;
-use crate::check::dense::check;
-use crate::check::dense::sample;
+use crate::base::search_settings;
 use crate::base::trajectory::EvaluatedRow;
+use crate::check::dense::DenseCheck;
+use crate::check::instants;
+use crate::model::problem::Problem;
+use crate::model::problem::points;
+use crate::model::problem::points::PointLimits;
+use crate::retime::final_plan;
+use crate::retime::final_plan::Clock;
 use task::{REOPT_ITERATIONS, REOPT_PARTICLES};
 
 /// Half-width of the re-optimisation box around the incumbent, as a fraction of each
@@ -197,13 +201,13 @@ pub(crate) fn violating_points(
     problem: &Problem,
     rows: &[EvaluatedRow],
     check: &DenseCheck,
-    clock: &crate::retime::final_plan::Clock,
+    clock: &Clock,
 ) -> Vec<f64> {
     let which = match clock {
-        crate::retime::final_plan::Clock::Timed(..) => crate::model::problem::points::PointLimits::Geometric,
-        crate::retime::final_plan::Clock::Uniform(_) => crate::model::problem::points::PointLimits::All,
+        Clock::Timed(..) => PointLimits::Geometric,
+        Clock::Uniform(_) => PointLimits::All,
     };
-    crate::check::instants::violating_instants_with(problem, rows, check, which, |t| clock.s_at(t))
+    instants::violating_instants_with(problem, rows, check, which, |t| clock.s_at(t))
 }
 
 /// Run the constraint-point rounds from `incumbent` (the optimiser's best).
@@ -212,7 +216,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
     let mut report = RoundsReport::none_yet(max_rounds);
     let mut current = problem.clone();
     let mut decision = problem.project(&incumbent);
-    let (rows, c, mut clock) = crate::retime::final_plan::rounds_check(&current, &decision);
+    let (rows, c, mut clock) = final_plan::rounds_check(&current, &decision);
     let mut checked = (rows, c);
     report.feasible_after.push(checked.1.feasible);
     // Points the problem already carries (a restart after earlier rounds) stay in use.
@@ -225,7 +229,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         if new.is_empty() {
             break; // nothing to add that the penalties could see (e.g. singular samples only)
         }
-        points = crate::model::problem::points::merge_points(&points, new);
+        points = points::merge_points(&points, new);
         // The points' margin doubles each round (capped at MAX_POINT_MARGIN): a peak that
         // reappeared next to a point after the last round is pushed further inside.
         let margin = (problem.task().resolution.point_margin * f64::from(1u32 << round.min(16)))
@@ -235,7 +239,7 @@ pub fn constraint_rounds(problem: &Problem, incumbent: Vec<f64>) -> RoundsOutcom
         report.evaluations += evals;
         report.rounds += 1;
         decision = next;
-        let (rows, c, next_clock) = crate::retime::final_plan::rounds_check(&current, &decision);
+        let (rows, c, next_clock) = final_plan::rounds_check(&current, &decision);
         (checked, clock) = ((rows, c), next_clock);
         report.feasible_after.push(checked.1.feasible);
     }
@@ -267,7 +271,7 @@ pub fn reoptimise(problem: &Problem, incumbent: &[f64], round: usize) -> (Vec<f6
     let Ok(bounds) = pso::Bounds::new(lo, hi) else {
         return (incumbent.to_vec(), 0);
     };
-    let mut settings = crate::base::search_settings::swarm(&task::default_optimizer());
+    let mut settings = search_settings::swarm(&task::default_optimizer());
     settings.particles = REOPT_PARTICLES;
     settings.max_iterations = REOPT_ITERATIONS;
     settings.stall = None;

@@ -1,8 +1,8 @@
 use super::*;
 use crate::model::problem::points::tests::TIME_PLAN;
 use crate::model::problem::points::tests::problem_on;
-use crate::retime::types::RetimeOptions;
 use crate::retime::solve::retime;
+use crate::retime::types::RetimeOptions;
 
 /// The largest `|f|`, `|l̇|` and `|l̈|` of the rows with the clock run `kappa` times slower
 /// (`ẋ/κ`, `ẍ/κ²`; `κ < 1` is faster), from the robot's inverse dynamics: an independent
@@ -47,7 +47,11 @@ fn limits_of(p: &crate::model::problem::Problem) -> ScalingLimits {
 /// The reported speed-up is where a faster clock first breaks a limit: `1e-4` below it
 /// every sample is within, `1e-3` above it one is not (step sizes far above round-off,
 /// far below the factors measured).
-fn assert_speedup_is_tight(p: &crate::model::problem::Problem, rows: &[EvaluatedRow], s: &TimeScaling) {
+fn assert_speedup_is_tight(
+    p: &crate::model::problem::Problem,
+    rows: &[EvaluatedRow],
+    s: &TimeScaling,
+) {
     let l = limits_of(p);
     assert!(within(
         rescaled(p, rows, 1.0 / (s.max_speedup * (1.0 - 1e-4))),
@@ -127,7 +131,11 @@ fn a_fast_path_past_a_near_singular_pose_breaks_f_max_on_a_clock_a_hair_slow() {
 
 /// The `time` plan's path at `t_f` on the chapter's machine without joint limits, with
 /// `f_max` 2500 N and the rate limits given, sampled at 2001 instants (none singular).
-fn time_plan_rows(t_f: f64, ldot_max: f64, lddot_max: f64) -> (crate::model::problem::Problem, Vec<EvaluatedRow>) {
+fn time_plan_rows(
+    t_f: f64,
+    ldot_max: f64,
+    lddot_max: f64,
+) -> (crate::model::problem::Problem, Vec<EvaluatedRow>) {
     let limits = format!(
         r#", "limits": {{"f_max": 2500.0, "ldot_max": {ldot_max}, "lddot_max": {lddot_max}}}"#
     );

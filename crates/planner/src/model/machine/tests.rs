@@ -5,8 +5,8 @@
 use dynamics::nalgebra::Vector6;
 use dynamics::{LEG_PAIRS, Robot, RobotSpec};
 
-use crate::model::machine::NodeTracker;
 use crate::base::penalty::ViolationCounts;
+use crate::model::machine::NodeTracker;
 use task::PenaltyStyle;
 
 fn shipped(name: &str) -> Robot {

@@ -3,16 +3,17 @@
 //! inverse-dynamics calls, the constraints and speed bound of each point, and `topp`'s
 //! errors named by leg limit.
 
-use dynamics::InverseDynamics;
 use dynamics::nalgebra::Vector6;
 use spline::RestToRestSpline;
 
 use crate::base::error::RetimeError;
-use crate::model::problem::Problem;
+use crate::base::path_point;
 use crate::base::path_point::CONSTRAINTS_PER_POINT;
 use crate::base::path_point::PathPoint;
 use crate::base::path_point::TOLERANCE_CONSTRAINTS;
 use crate::base::path_point::constraint_name;
+use crate::model::actuation;
+use crate::model::problem::Problem;
 
 /// The path of `decision` in the path parameter (`s ∈ [0, 1]`).
 pub(crate) fn path_of(problem: &Problem, decision: &[f64]) -> RestToRestSpline {
@@ -97,7 +98,7 @@ pub(crate) fn push_constraints(
     }
     for i in 0..6 {
         // With actuator data, the envelope's conservative bound (crate::model::actuation).
-        let fm = crate::model::actuation::retime_force_limit(problem.robot(), i, fm, ld);
+        let fm = actuation::retime_force_limit(problem.robot(), i, fm, ld);
         cons.push(topp::Constraint {
             a: pt.a[i],
             b: pt.b[i],
@@ -114,9 +115,9 @@ pub(crate) fn push_constraints(
     let tol = lim.clock_tolerance;
     let mut ld = ld;
     if tol > 0.0 {
-        let [slow, fast] = crate::base::path_point::tolerance_clocks(tol);
+        let [slow, fast] = path_point::tolerance_clocks(tol);
         let force = |u: f64, i: usize| {
-            let fm = crate::model::actuation::retime_force_limit(problem.robot(), i, fm, ld);
+            let fm = actuation::retime_force_limit(problem.robot(), i, fm, ld);
             topp::Constraint {
                 a: u * pt.a[i],
                 b: u * pt.b[i],

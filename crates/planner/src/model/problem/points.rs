@@ -17,15 +17,16 @@
 use rayon::prelude::*;
 use spline::RestToRestSpline;
 
-use crate::check::dense::DenseCheck;
-use crate::model::problem::uniform::LegExtremes;
+use crate::base::extreme;
+use crate::base::penalty::LegExtremes;
 use crate::base::penalty::SIGN_FLIP_NODE_PENALTY;
 use crate::base::penalty::SINGULAR_NODE_PENALTY;
 use crate::base::penalty::ViolationCounts;
 use crate::base::penalty::penalty;
-use task::LengthMeasure;
-use crate::base::trajectory::EvaluatedRow;
+use crate::model::machine::NodeTracker;
 use crate::model::problem::Problem;
+use crate::model::problem::shortest_time::UnitNode;
+use task::LengthMeasure;
 use task::Task;
 
 /// Golden-section iterations per local minimum of `sign·det`: the bracket (two sample
@@ -63,7 +64,7 @@ pub(crate) fn point_penalty_with(
     spline: &RestToRestSpline,
     which: PointLimits,
     v: &mut ViolationCounts,
-    unit: Option<&[Option<crate::model::problem::shortest_time::UnitNode>]>,
+    unit: Option<&[Option<UnitNode>]>,
 ) -> f64 {
     let geometric = which == PointLimits::Geometric;
     let points = problem.constraint_points();
@@ -79,7 +80,7 @@ pub(crate) fn point_penalty_with(
     let robot = problem.robot();
     let dim = problem.dim();
     let (mut p, mut pv, mut pa) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
-    let mut machine = crate::model::machine::NodeTracker::new(robot, points.len());
+    let mut machine = NodeTracker::new(robot, points.len());
     let mut kin = dynamics::Kinematics::default();
     let mut total = 0.0;
     for (j, &s) in points.iter().enumerate() {
@@ -137,7 +138,6 @@ pub(crate) fn point_penalty_with(
     total
 }
 
-
 /// `points` with `new` instants added: sorted, without duplicates. The one rule by which
 /// the constraint-point rounds, the polish passes and the subdivided refinement grow a
 /// problem's constraint points.
@@ -148,7 +148,6 @@ pub(crate) fn merge_points(points: &[f64], new: impl IntoIterator<Item = f64>) -
     merged.dedup();
     merged
 }
-
 
 /// `check.det_refined` of `summary.json`: the continuous singularity test.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -190,7 +189,7 @@ pub fn refine_det(problem: &Problem, decision: &[f64], n: usize) -> DetRefined {
             |p, &t| det_signed_at(problem, &spline, t, p),
         )
         .collect();
-    let threshold = crate::base::extreme::near_zero_det_threshold(vals[0], vals[n - 1]);
+    let threshold = extreme::near_zero_det_threshold(vals[0], vals[n - 1]);
     let (best, best_t, minima) = refine_minima(&ts, &vals, g, GOLDEN_ITERATIONS);
     DetRefined {
         min_signed_det: best,
@@ -274,11 +273,11 @@ pub(crate) fn det_signed_at(
         .map_or(0.0, |k| problem.det_sign() * k.det())
 }
 
-
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
     use crate::check::instants::dense_check;
+    use crate::check::instants::violating_instants;
 
     pub(crate) fn problem_on(robot_file: &str, extra: &str) -> Problem {
         let robot = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -31,8 +31,8 @@
 //! "Travel time in closed form").
 
 use super::*;
-use dynamics::{InverseDynamics, Kinematics};
 use crate::base::penalty::Evaluation;
+use dynamics::{InverseDynamics, Kinematics};
 
 /// Relative slack kept below the bound on `u`, so the binding limit holds strictly at the
 /// chosen `t_f` (the evaluation's test is `value > limit`, and the quantities at the

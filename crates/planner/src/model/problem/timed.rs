@@ -23,17 +23,35 @@
 //! (default 1000) intervals with interval refinement and dense-checked
 //! ([`crate::retime::solve::retime`]).
 
-use crate::model::problem::Problem;
+use crate::base::path_point::PathPoint;
 use crate::base::penalty::Evaluation;
 use crate::base::penalty::SIGN_FLIP_NODE_PENALTY;
 use crate::base::penalty::SINGULAR_NODE_PENALTY;
 use crate::base::penalty::ViolationCounts;
 use crate::base::penalty::penalty;
+use crate::base::penalty::pseudo_cost_of;
+use crate::model::actuation;
+use crate::model::machine::NodeTracker;
+use crate::model::problem::Problem;
 use crate::model::problem::path;
-use crate::model::rms_cap;
-use crate::base::path_point::PathPoint;
-use task::{CostSpec, EnergyDefinition, LengthMeasure, SwarmRms, TimeOptimalOptions};
+use crate::model::problem::points;
+use crate::model::problem::points::PointLimits;
+use crate::model::problem::price;
 use crate::model::relaxation;
+use crate::model::rms_cap;
+use task::{CostSpec, EnergyDefinition, LengthMeasure, SwarmRms, TimeOptimalOptions};
+
+impl Problem {
+    /// The pseudo-cost of a decision under `"time-optimal"` ([`evaluate`]); what
+    /// [`Problem::evaluate`] returns under that option.
+    pub(crate) fn evaluate_time_optimal(
+        &self,
+        decision: &[f64],
+        o: &TimeOptimalOptions,
+    ) -> Evaluation {
+        evaluate(self, decision, o)
+    }
+}
 
 /// The pseudo-cost of a decision under the `"time-optimal"` option: the optimal timing
 /// (slowed to the requested `t_f` under the mixed cost); under the mixed cost, the
@@ -47,7 +65,7 @@ pub(crate) fn evaluate(problem: &Problem, decision: &[f64], o: &TimeOptimalOptio
         optimal
     };
     if let Some(bound) = problem.dominance() {
-        crate::model::problem::price::price(problem, bound, &mut e);
+        price::price(problem, bound, &mut e);
     }
     e
 }
@@ -60,7 +78,11 @@ pub(crate) fn uniform_is_better(problem: &Problem, decision: &[f64], optimal: &E
 }
 
 /// The pseudo-cost of a decision under the (slowed) optimal timing.
-pub(crate) fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> Evaluation {
+pub(crate) fn evaluate_optimal(
+    problem: &Problem,
+    decision: &[f64],
+    o: &TimeOptimalOptions,
+) -> Evaluation {
     let task = problem.task();
     let lim = task.limits;
     let m = task.resolution.node_margin;
@@ -84,7 +106,7 @@ pub(crate) fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOpti
     // the grid points are grouped into the spline's segments and priced as the uniform
     // clock prices its Simpson nodes.
     let n_seg = problem.n_segments();
-    let mut machine = crate::model::machine::NodeTracker::screened(problem.robot(), n_seg, m);
+    let mut machine = NodeTracker::screened(problem.robot(), n_seg, m);
     // The timing grid: `n` equal intervals, and the constraint points (path parameters,
     // see `rounds.rs`) with their own margin. At the points only the timing's limits are
     // added here; their timing-independent limits are priced below, by `point_penalty`.
@@ -123,12 +145,7 @@ pub(crate) fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOpti
             Err(_) => v.singular_nodes += 1,
         }
     }
-    pen += crate::model::problem::points::point_penalty(
-        problem,
-        &path,
-        crate::model::problem::points::PointLimits::Geometric,
-        &mut v,
-    );
+    pen += points::point_penalty(problem, &path, PointLimits::Geometric, &mut v);
     for i in 0..6 {
         if min_len[i].is_finite() {
             pen += penalty(
@@ -224,7 +241,7 @@ pub(crate) fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOpti
         &mut v.f_max,
     );
     let travel_time = kappa * t_star;
-    let (electrical_energy, drive_pen) = crate::model::actuation::timed(
+    let (electrical_energy, drive_pen) = actuation::timed(
         problem.robot(),
         &sol,
         &points,
@@ -246,7 +263,7 @@ pub(crate) fn evaluate_optimal(problem: &Problem, decision: &[f64], o: &TimeOpti
     };
     let pseudo_cost = cost + pen;
     Evaluation {
-        pseudo_cost: crate::base::penalty::pseudo_cost_of(pseudo_cost),
+        pseudo_cost: pseudo_cost_of(pseudo_cost),
         cost,
         penalty: pen,
         force_integral: force,
@@ -274,8 +291,8 @@ const DET_GOLDEN_ITERATIONS: usize = 30;
 /// singularity test between the timing grid's points").
 fn det_dips(problem: &Problem, path: &spline::RestToRestSpline, ts: &[f64], vals: &[f64]) -> bool {
     let mut p = vec![0.0; problem.dim()];
-    let g = |s: f64| crate::model::problem::points::det_signed_at(problem, path, s, &mut p);
-    let (min, _, _) = crate::model::problem::points::refine_minima(ts, vals, g, DET_GOLDEN_ITERATIONS);
+    let g = |s: f64| points::det_signed_at(problem, path, s, &mut p);
+    let (min, _, _) = points::refine_minima(ts, vals, g, DET_GOLDEN_ITERATIONS);
     min < problem.near_zero_det()
 }
 
@@ -327,4 +344,4 @@ fn integrals(sol: &topp::Solution, points: &[PathPoint], kappa: f64) -> (f64, f6
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -4,77 +4,16 @@
 
 use super::*;
 use crate::base::penalty::Evaluation;
+use crate::base::penalty::LegExtremes;
 use crate::base::penalty::SIGN_FLIP_NODE_PENALTY;
 use crate::base::penalty::SINGULAR_NODE_PENALTY;
 use crate::base::penalty::ViolationCounts;
 use crate::base::penalty::pseudo_cost_of;
-use crate::base::penalty::penalty;
-
-/// Worst values of the limited quantities over a set of samples (per leg).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct LegExtremes {
-    pub(crate) min_len: f64,
-    pub(crate) max_len: f64,
-    pub(crate) max_ldot: f64,
-    pub(crate) max_lddot: f64,
-    pub(crate) max_f: f64,
-}
-
-impl LegExtremes {
-    /// The extremes of one sample (a constraint point).
-    pub(crate) fn of(length: f64, rate: f64, acceleration: f64, force: f64) -> LegExtremes {
-        LegExtremes {
-            min_len: length,
-            max_len: length,
-            max_ldot: rate.abs(),
-            max_lddot: acceleration.abs(),
-            max_f: force.abs(),
-        }
-    }
-
-    /// Add the penalties of Eqs. 22–25 for these extremes against the tightened limits
-    /// `tight` (`[l_min, l_max, l̇_max, l̈_max, f_max]`, [`Problem::tightened_limits`]) to
-    /// `total`, one limit after the other (the order of the sum is part of the result),
-    /// counting violations into `v`. Graded penalties scale by the task's real limits.
-    pub(crate) fn add_penalties(
-        &self,
-        task: &Task,
-        tight: [f64; 5],
-        total: &mut f64,
-        v: &mut ViolationCounts,
-    ) {
-        let lim = task.limits;
-        let w = task.penalty.weights;
-        let style = task.penalty.style;
-        let [l_min, l_max, ldot_max, lddot_max, f_max] = tight;
-        *total += penalty(style, w[0], l_min - self.min_len, lim.l_max, &mut v.l_min);
-        *total += penalty(style, w[1], self.max_len - l_max, lim.l_max, &mut v.l_max);
-        *total += penalty(
-            style,
-            w[2],
-            self.max_ldot - ldot_max,
-            lim.ldot_max,
-            &mut v.ldot_max,
-        );
-        *total += penalty(
-            style,
-            w[3],
-            self.max_lddot - lddot_max,
-            lim.lddot_max,
-            &mut v.lddot_max,
-        );
-        *total += penalty(style, w[4], self.max_f - f_max, lim.f_max, &mut v.f_max);
-    }
-
-    const EMPTY: LegExtremes = LegExtremes {
-        min_len: f64::INFINITY,
-        max_len: f64::NEG_INFINITY,
-        max_ldot: 0.0,
-        max_lddot: 0.0,
-        max_f: 0.0,
-    };
-}
-
+use crate::model::actuation;
+use crate::model::machine;
+use crate::model::problem::points;
+use crate::model::problem::points::PointLimits;
+use crate::model::problem::shortest_time::UnitPath;
 
 impl Problem {
     /// [`Problem::evaluate`] under the uniform clock `t = s·t_f`, whatever the task's
@@ -89,7 +28,7 @@ impl Problem {
     pub(super) fn evaluate_uniform_with(
         &self,
         decision: &[f64],
-        unit: Option<&crate::model::problem::shortest_time::UnitPath>,
+        unit: Option<&UnitPath>,
     ) -> Evaluation {
         let spline = self.spline(decision);
         let mut samples = GridSamples::for_grid(&self.grid, self.dim);
@@ -105,10 +44,9 @@ impl Problem {
         let mut ext = vec![[LegExtremes::EMPTY; 6]; self.n_segments];
         let mut v = ViolationCounts::default();
         let margin = self.task.resolution.node_margin;
-        let mut machine =
-            crate::model::machine::NodeTracker::screened(&self.robot, self.n_segments, margin);
+        let mut machine = machine::NodeTracker::screened(&self.robot, self.n_segments, margin);
         let mut kin = dynamics::Kinematics::default();
-        let mut drive = crate::model::actuation::NodeTracker::new(&self.robot, nodes, self.n_segments);
+        let mut drive = actuation::NodeTracker::new(&self.robot, nodes, self.n_segments);
         for k in 0..nodes {
             let seg = k / m1;
             let (x, xd, xdd) = self.task_state(
@@ -215,10 +153,10 @@ impl Problem {
         // above any cost or graded violation (but below a singular node), per node so
         // that fewer such nodes is still better.
         penalty += v.det_sign_flips as f64 * SIGN_FLIP_NODE_PENALTY;
-        penalty += crate::model::problem::points::point_penalty_with(
+        penalty += points::point_penalty_with(
             self,
             &spline,
-            crate::model::problem::points::PointLimits::All,
+            PointLimits::All,
             &mut v,
             unit.map(|u| u.points.as_slice()),
         );

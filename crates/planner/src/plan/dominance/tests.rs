@@ -1,4 +1,5 @@
 use super::*;
+use crate::model::problem::price::price;
 use task::Task;
 
 fn task_json(extra: &str) -> String {

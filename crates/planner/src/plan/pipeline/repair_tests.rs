@@ -2,12 +2,12 @@
 //! the cheaper-basin repair and the polish (through the rounds).
 
 use super::*;
+use crate::check::instants::dense_check;
 use crate::model::problem::points::tests::TIME_PLAN;
 use crate::model::problem::points::tests::force_peaks;
 use crate::model::problem::points::tests::problem_on;
 use crate::search::rounds::RoundsOutcome;
 use crate::search::rounds::RoundsReport;
-use crate::check::instants::dense_check;
 
 /// The shipped `time` plan's path run in 4 s on the machine without joint limits,
 /// rate limits out of the way: its force peaks between two Simpson nodes.
@@ -233,7 +233,11 @@ fn the_polish_is_off_by_default_and_never_worse() {
         )
     };
     let d = fast_path();
-    assert!(crate::search::refine::polish(&on(""), &d).unwrap().is_none());
+    assert!(
+        crate::search::refine::polish(&on(""), &d)
+            .unwrap()
+            .is_none()
+    );
     let p = on(r#", "search": {"polish": 120}"#);
     let (x, r) = crate::search::refine::polish(&p, &d)
         .unwrap()

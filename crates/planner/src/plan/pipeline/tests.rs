@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::model::problem::points::tests::problem_on;
+use crate::plan::{plan, plan_with_stop};
 
 use crate::test_pool::in_pool;
 
@@ -217,8 +218,12 @@ fn basins_refine_distinct_personal_bests_keep_the_best_and_threads_do_not_matter
         r3.evaluations,
         r3.basins.iter().map(|b| b.evaluations).sum::<u64>()
     );
-    let others =
-        crate::search::basins::distinct_starts(&multi.swarm, three.bounds(), 3, three.shape_coordinates());
+    let others = crate::search::basins::distinct_starts(
+        &multi.swarm,
+        three.bounds(),
+        3,
+        three.shape_coordinates(),
+    );
     for (b, start) in r3.basins.iter().zip(&others) {
         assert_eq!(b.cost_before, three.evaluate(start).pseudo_cost);
         assert!(b.cost_after <= b.cost_before, "each refinement never worse");

@@ -1,13 +1,13 @@
 //! `search.continuation`: the basins refined on a relaxed force limit, the lowest of them
 //! refined again on the task itself, the lowest of all kept.
 
-use crate::model::problem;
+use super::*;
+use crate::search::refine::tests::problem;
 use crate::search::refine::tests::starts_at;
 use crate::search::refine::tests::task;
-use super::*;
 use task::{
-    DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, DEFAULT_REFINE_EVALUATIONS, SizeEstimate, Task,
-    TaskError,
+    DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, DEFAULT_REFINE_EVALUATIONS,
+    SizeEstimate, Task, TaskError,
 };
 
 /// Three starts inside the box.
@@ -137,7 +137,9 @@ fn the_continuation_is_validated_by_name_and_priced_in_the_work_estimate() {
         (r#"{"runs": 2}"#, "f_max_factor"),
         (r#"{"f_max_factor": 1.2, "step": 1}"#, "step"),
     ] {
-        let text = crate::search::refine::tests::task_json(&format!(r#", "search": {{"continuation": {bad}}}"#));
+        let text = crate::search::refine::tests::task_json(&format!(
+            r#", "search": {{"continuation": {bad}}}"#
+        ));
         let e = Task::parse(&text).unwrap_err().to_string();
         assert!(e.contains(key), "{bad}: {e}");
     }

@@ -1,9 +1,9 @@
 //! `search.extra_sigmas`: every basin refined once per initial step, the lowest kept.
 
-use crate::model::problem;
+use super::*;
+use crate::search::refine::tests::problem;
 use crate::search::refine::tests::starts_at;
 use crate::search::refine::tests::task;
-use super::*;
 use task::{SizeEstimate, Task, TaskError};
 
 /// Two starts inside the box: its centre and a point a quarter of the way in.

@@ -9,29 +9,16 @@
 //! Under the uniform clock only: under `"timing": "time-optimal"` every point would join
 //! every candidate's timing grid, and the rounds there work from the final timing.
 
-use serde::Serialize;
+use crate::search::refine::SubdivisionReport;
 
+use crate::base::search_settings;
+use crate::model::problem::Problem;
+use crate::model::problem::points;
 use crate::search::refine::Acceptance;
 use crate::search::refine::RefineSpec;
 use crate::search::refine::RefinedWithAlternatives;
 use crate::search::refine::dense_feasible;
 use crate::search::refine::refine_with;
-use crate::model::problem::Problem;
-
-/// `refine.subdivision` of `summary.json`: the second refinement's run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SubdivisionReport {
-    /// Constraint points it priced (the problem's own included).
-    pub points: usize,
-    /// Pseudo-cost of its result on the problem with those points.
-    pub cost_after: f64,
-    /// Its objective evaluations (every start's).
-    pub evaluations: u64,
-    /// Whether its result passes the dense check.
-    pub feasible: bool,
-    /// Wall time, s (not deterministic).
-    pub wall_time_s: f64,
-}
 
 /// The path parameters `s` of the subdivision: `subdivision − 1` evenly spaced instants
 /// inside each of the problem's Simpson intervals (the nodes themselves are priced
@@ -39,7 +26,7 @@ pub struct SubdivisionReport {
 pub(crate) fn subdivision_points(problem: &Problem) -> Vec<f64> {
     let sub = problem.task().resolution.refine_subdivision.max(1);
     let n = problem.n_segments() * problem.task().resolution.simpson_intervals * sub;
-    crate::model::problem::points::merge_points(
+    points::merge_points(
         problem.constraint_points(),
         (1..n).filter(|i| i % sub != 0).map(|i| i as f64 / n as f64),
     )
@@ -73,7 +60,7 @@ pub(crate) fn refine_subdivided(
     let (x, report, others) = refine_with(
         &subdivided,
         starts,
-        crate::base::search_settings::cmaes(settings),
+        search_settings::cmaes(settings),
         &problem.task().search.extra_sigmas,
         problem.task().search.continuation.as_ref(),
         Acceptance::DenseCheck,

@@ -1,6 +1,10 @@
 use super::*;
+use crate::retime::final_plan::{
+    Clock, DENSE_SLOWDOWN_AIM, dense_cost, dense_energy, final_rows, mixed_timing, rate_overshoot,
+    rounds_check,
+};
+use crate::retime::mixed;
 use task::{Task, TimingSpec};
-use final_plan::{DENSE_SLOWDOWN_AIM, rate_overshoot};
 
 /// A task on the chapter's no-spin robot (no joint limits, no capsules): the robot the
 /// fixture path below was planned on.
@@ -19,7 +23,7 @@ fn task_json_on(robot_file: &str, extra: &str) -> String {
     )
 }
 
-pub(super) fn problem(extra: &str) -> Problem {
+pub(crate) fn problem(extra: &str) -> Problem {
     problem_from(&task_json(extra))
 }
 
@@ -30,7 +34,7 @@ fn problem_from(json: &str) -> Problem {
 }
 
 /// The shipped `time` plan's path (seed 1) with a given `t_f`.
-pub(super) fn time_plan_path(t_f: f64) -> Vec<f64> {
+pub(crate) fn time_plan_path(t_f: f64) -> Vec<f64> {
     vec![
         0.9981470646960399,
         0.7949785912251642,
@@ -318,8 +322,9 @@ fn a_path_that_crosses_det_zero_and_back_between_the_grid_points_is_priced_as_a_
     let p = crate::model::problem::points::tests::problem_on("chapter.json", extra);
     use crate::model::problem::points::tests::bisect_twist;
     use crate::model::problem::points::tests::twist;
-    let crosses =
-        |amp: f64| crate::model::problem::points::refine_det(&p, &twist(amp), 20_001).min_signed_det < 0.0;
+    let crosses = |amp: f64| {
+        crate::model::problem::points::refine_det(&p, &twist(amp), 20_001).min_signed_det < 0.0
+    };
     let (lo, hi) = bisect_twist(crosses, 30);
     let e = p.evaluate(&twist(hi));
     assert_eq!(
@@ -522,7 +527,10 @@ fn under_an_energy_bound_the_final_timing_trades_time_for_energy_until_it_meets_
         .iter()
         .filter(|c| c.timing == "mixed-cost optimal (dominance)")
         .collect();
-    assert_eq!(bisected.len(), crate::model::problem::price::BISECTION_STEPS);
+    assert_eq!(
+        bisected.len(),
+        crate::model::problem::price::BISECTION_STEPS
+    );
     let (t, e) = (rows.last().unwrap().row.t, dense_energy(&pb, &rows, &check));
     assert!(
         check.feasible && e <= bound.energy && t <= bound.t_f,
