@@ -53,7 +53,8 @@ pub(crate) fn run(
         |p| {
             bar.set_position(p.iteration as u64);
             bar.set_message(format!(
-                "best {:.6e}  {}  {} evals",
+                "{}  best {:.6e}  {}  {} evals",
+                p.stage,
                 p.best,
                 if p.feasible { "feasible" } else { "infeasible" },
                 p.evaluations

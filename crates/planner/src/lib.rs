@@ -38,12 +38,13 @@ pub use model::problem::points::{DetRefined, refine_det};
 pub use model::problem::{ON_BOUND_FRACTION, Problem};
 pub use model::workspace::{ANGLE_GRID, POSITION_GRID};
 pub use plan::report::DominanceReport;
-pub use plan::report::{CostReport, OptimizerReport, Plan, Progress, Summary};
+pub use plan::report::{CostReport, OptimizerReport, Plan, Summary};
 pub use plan::{plan, plan_with_stop};
 pub use search::refine::{BasinReport, RefineReport, SubdivisionReport};
 pub use search::rounds::{
     LOCAL_BOX_FRACTION, RoundsOutcome, RoundsReport, constraint_rounds, reoptimise,
 };
+pub use search::stage::{Progress, StageName};
 pub use task::{
     ContinuationSpec, CostSpec, DEFAULT_BASINS, DEFAULT_CONSTRAINT_ROUNDS,
     DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA, DEFAULT_ITERATIONS, DEFAULT_NODE_MARGIN,

@@ -9,9 +9,10 @@ pub(crate) mod dominance;
 pub(crate) mod pipeline;
 pub(crate) mod report;
 
+use crate::search::stage::Progress;
 use dominance::requested;
 use pipeline::plan_from;
-use report::{Plan, Progress};
+use report::Plan;
 
 /// Optimise the problem with its task's settings and seed; `progress` is called once per
 /// iteration.

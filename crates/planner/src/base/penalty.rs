@@ -31,7 +31,7 @@ pub struct ViolationCounts {
     /// Paths whose `sign·det(Jacob)` falls below the near-zero threshold of the dense
     /// check (`check::NEAR_ZERO_DET_FRACTION` of the smaller end value) at a grid point or
     /// between two, found by golden-section search from the grid's local minima (the
-    /// time-optimal timing's evaluation, `timing.rs`; 0 or 1).
+    /// time-optimal timing's evaluation, `model/problem/timed.rs`; 0 or 1).
     #[serde(skip_serializing_if = "is_zero")]
     pub det_dips: usize,
     /// Violated (segment, leg) force–speed envelope checks (robots with actuator data).

@@ -83,7 +83,7 @@ pub struct DenseCheck {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub actuator: Option<ActuatorCheck>,
     /// How much slower or faster the plan's clock may run, uniformly, with every sample
-    /// within `l̇_max`, `l̈_max` and `f_max` (time_scaling.rs); absent when a sample is
+    /// within `l̇_max`, `l̈_max` and `f_max` (check/time_scaling.rs); absent when a sample is
     /// beyond one of them as planned, or a pose cannot be held at rest (singular). Formed
     /// by [`check`] only under `limits.clock_tolerance`; a plan's and a re-timing's final
     /// check always has it (when it exists).
@@ -297,7 +297,7 @@ fn clock_tolerance_violations(
 
 /// Give a final dense check its `time_scaling` from the check's own rows, when
 /// [`check()`] did not form it (it does only under a clock tolerance). Called
-/// where a check is final: the plan's (plan.rs) and the public
+/// where a check is final: the plan's (plan/pipeline.rs) and the public
 /// `retime::retime`'s, not by the final timing's own re-timings (the probe for
 /// the rate, the slow-down tries, the mixed cost's candidates), which keep one of theirs.
 pub(crate) fn fill(problem: &Problem, rows: &[EvaluatedRow], check: &mut DenseCheck) {

@@ -58,7 +58,7 @@ pub struct Problem {
     /// The dense check's near-zero threshold of `sign·det(Jacob)`:
     /// [`crate::base::extreme::NEAR_ZERO_DET_FRACTION`] of the smaller `|det|` of the two ends.
     near_zero_det: f64,
-    /// Constraint points (fractions `t/t_f`), see `constraints.rs`.
+    /// Constraint points (fractions `t/t_f`), see `model/problem/points.rs`.
     points: Vec<f64>,
     /// Shortest and longest measured leg length and largest static force at the two
     /// (fixed, rest) ends: a margin never tightens a limit past them (see
@@ -67,7 +67,7 @@ pub struct Problem {
     /// The margin at the constraint points (see [`Problem::with_constraint_points`]).
     point_margin: f64,
     energy: EnergyDefinition,
-    /// The bound of `{"time-optimal": {"dominate_uniform": true}}` (`dominance.rs`):
+    /// The bound of `{"time-optimal": {"dominate_uniform": true}}` (`plan/dominance.rs`):
     /// `None` otherwise.
     dominance: Option<Bound>,
 }
@@ -275,7 +275,7 @@ impl Problem {
     /// for the `t_f` coordinate (the last, present with a free time) when the travel
     /// time follows from the path's shape, under [`Problem::time_from_shape`] or the time
     /// cost with the time-optimal timing. Two decisions that differ in the others only
-    /// are one basin (`basins.rs`).
+    /// are one basin (`search/basins.rs`).
     pub fn shape_coordinates(&self) -> usize {
         let time_optimal_time = matches!(self.task.cost, CostSpec::Time)
             && matches!(self.task.timing, task::TimingSpec::TimeOptimal(_));
@@ -349,7 +349,7 @@ impl Problem {
     }
 
     /// The constraint points: instants (fractions `t/t_f` of the travel time) where every
-    /// limit is also checked, besides the Simpson nodes (see `constraints.rs`).
+    /// limit is also checked, besides the Simpson nodes (see `model/problem/points.rs`).
     pub fn constraint_points(&self) -> &[f64] {
         &self.points
     }
@@ -364,7 +364,7 @@ impl Problem {
         p
     }
 
-    /// The same problem with the bound of `dominate_uniform` (`dominance.rs`): the swarm
+    /// The same problem with the bound of `dominate_uniform` (`plan/dominance.rs`): the swarm
     /// prices a travel time or energy above the bound's, and the final timing must meet
     /// it on the dense check.
     pub(crate) fn with_dominance(&self, bound: Bound) -> Problem {
@@ -374,8 +374,8 @@ impl Problem {
     }
 
     /// The same problem with `limits.f_max` multiplied by `factor` (`search.continuation`:
-    /// its first refinement runs, refine.rs, and under `swarm_f_max_factor` the swarms,
-    /// plan/global.rs). The search box, the ends and every other limit stay as they are.
+    /// its first refinement runs, search/refine.rs, and under `swarm_f_max_factor` the swarms,
+    /// search/global.rs). The search box, the ends and every other limit stay as they are.
     pub(crate) fn with_f_max_factor(&self, factor: f64) -> Problem {
         let mut p = self.clone();
         p.task.limits.f_max *= factor;

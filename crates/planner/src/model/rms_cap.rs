@@ -18,7 +18,7 @@
 //! 1000 intervals): 3.704 s, against 4.877 s for the uniform slow-down and 3.457 s for
 //! the RMS DP (`rms_dp.rs`), in 16 TOPP-RA solves. Cheap enough to price every
 //! candidate path of the swarm with (`{"time-optimal": {"swarm_rms": "force-cap"}}`,
-//! `timing.rs`), and a third candidate of the final re-timing.
+//! `model/problem/timed.rs`), and a third candidate of the final re-timing.
 
 use crate::base::path_point::CONSTRAINTS_PER_POINT;
 use crate::base::path_point::PathPoint;

@@ -33,8 +33,8 @@ use crate::model::problem::price::dominates;
 use crate::model::problem::price::energy_of;
 use crate::plan::pipeline;
 use crate::plan::report::Plan;
-use crate::plan::report::Progress;
 use crate::retime::final_plan;
+use crate::search::stage::Progress;
 use task::TimingSpec;
 
 /// Whether the task asks for it.

@@ -3,14 +3,16 @@
 //! basin, polish), and the final timing and dense check.
 
 use crate::base::search_settings;
+use crate::base::trajectory::EvaluatedRow;
 use crate::check::dense;
+use crate::check::dense::DenseCheck;
 use crate::check::instants;
 use crate::model::problem::Problem;
 use crate::model::problem::points;
 use crate::plan::report::OptimizerReport;
 use crate::plan::report::Plan;
-use crate::plan::report::Progress;
 use crate::retime::final_plan;
+use crate::retime::report::TimingReport;
 use crate::search::global::GlobalOutcome;
 use crate::search::global::global_stage;
 use crate::search::refine;
@@ -20,6 +22,7 @@ use crate::search::rounds::CheaperBasin;
 use crate::search::rounds::GlobalRestart;
 use crate::search::rounds::PolishReport;
 use crate::search::rounds::RoundsOutcome;
+use crate::search::stage::{Progress, Runner, Stage, StageName};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -31,86 +34,70 @@ pub(crate) fn plan_from(
     stop: &AtomicBool,
     guess: Vec<f64>,
 ) -> Result<Option<Plan>, pso::PsoError> {
-    let stopped = || stop.load(Ordering::Relaxed);
     let start = Instant::now();
     let mut settings = search_settings::swarm(&problem.task().optimizer);
     settings.seed = problem.task().seed;
     settings.record_history = true;
-    let max_iterations = settings.max_iterations;
-    // The progress report's feasibility flag of the best point, evaluated again only when
-    // the best point moved (most iterations keep it): one serial evaluation per iteration
-    // otherwise.
-    let mut flagged: Option<(Vec<f64>, bool)> = None;
-    let observer = pso::ControlFn(|info: &pso::IterationInfo<'_>| {
-        let feasible = match &flagged {
-            Some((x, f)) if x.as_slice() == info.best_position => *f,
-            _ => {
-                let f = problem.evaluate(info.best_position).violations.is_clean();
-                flagged = Some((info.best_position.to_vec(), f));
-                f
-            }
-        };
-        progress(&Progress {
-            iteration: info.iteration,
-            max_iterations,
-            best: info.best_cost,
-            feasible,
-            evaluations: info.evaluations,
-        });
-        if stopped() {
-            pso::Control::Stop
-        } else {
-            pso::Control::Continue
-        }
-    });
-    let GlobalOutcome {
+    let mut runner = Runner::new(stop, &mut progress, settings.max_iterations);
+    let Some(GlobalOutcome {
         swarm: result,
         refined,
         refine,
         starts,
         alternatives,
-    } = global_stage(problem, &settings, guess, observer, stop)?;
-    if stopped() {
+    }) = runner.run(Global {
+        problem,
+        settings: &settings,
+        guess,
+    })?
+    else {
         return Ok(None);
-    }
-    // Continuous-feasibility stage (rounds.rs): constraint-point rounds from the refined
-    // point. `best` is the final decision vector.
+    };
+    // Continuous-feasibility stage (search/rounds.rs): constraint-point rounds from the refined
+    // point, then the repairs. `best` is the final decision vector.
     let refined_cost = problem.evaluate(&refined).pseudo_cost;
-    let mut rounds = rounds::constraint_rounds(problem, refined);
-    if restart_needed(&rounds) {
-        rounds = global_restart(&settings, rounds)?;
-    }
-    rounds = basin_fallback(problem, rounds, &alternatives);
-    rounds = cheaper_basin(problem, rounds, &alternatives, refined_cost);
-    rounds = polish_stage(rounds)?;
-    if stopped() {
+    let Some(mut rounds) = runner.run(Step(StageName::Rounds, |_: &mut Runner<'_>| {
+        Ok(rounds::constraint_rounds(problem, refined))
+    }))?
+    else {
         return Ok(None);
+    };
+    if restart_needed(&rounds) {
+        let Some(r) = runner.run(Step(StageName::GlobalRestart, |_: &mut Runner<'_>| {
+            global_restart(&settings, rounds)
+        }))?
+        else {
+            return Ok(None);
+        };
+        rounds = r;
     }
+    let Some(rounds) = runner.run(Step(StageName::BasinFallback, |_: &mut Runner<'_>| {
+        Ok(basin_fallback(problem, rounds, &alternatives))
+    }))?
+    else {
+        return Ok(None);
+    };
+    let Some(rounds) = runner.run(Step(StageName::CheaperBasin, |_: &mut Runner<'_>| {
+        Ok(cheaper_basin(problem, rounds, &alternatives, refined_cost))
+    }))?
+    else {
+        return Ok(None);
+    };
+    let Some(rounds) = runner.run(Step(StageName::Polish, |_: &mut Runner<'_>| {
+        polish_stage(rounds)
+    }))?
+    else {
+        return Ok(None);
+    };
+    let Some((rounds, rows, check, timing, output_samples)) = runner
+        .run(Step(StageName::FinalTiming, |_: &mut Runner<'_>| {
+            Ok(final_timing(rounds))
+        }))?
+    else {
+        return Ok(None);
+    };
     let (problem, best) = (&rounds.problem, rounds.decision.clone());
     let evaluation = problem.evaluate(&best);
-    let (rows, check, timing, output_samples) = match final_plan::final_rows(problem, &best) {
-        Some((rows, mut check, timing)) => {
-            instants::apply_det_refinement(problem, &best, &mut check);
-            dense::fill(problem, &rows, &mut check);
-            let n = check.samples;
-            (rows, check, timing, n)
-        }
-        None => {
-            // The rounds' last dense check is of this decision: not repeated.
-            let (dense_rows, mut check) = match rounds.checked {
-                Some(c) => c,
-                None => instants::dense_check(problem, &best),
-            };
-            dense::fill(problem, &dense_rows, &mut check);
-            let n = problem.task().resolution.output_samples;
-            let rows = if n == check.samples {
-                dense_rows // the same instants
-            } else {
-                dense::sample(problem, &best, n).0
-            };
-            (rows, check, None, n)
-        }
-    };
     let spline = problem.spline(&best);
     let dim = problem.dim();
     let control_points = (-1..=(spline.n_segments() as isize + 1))
@@ -146,6 +133,103 @@ pub(crate) fn plan_from(
         refine,
         dominance: None,
     }))
+}
+
+/// A stage of the pipeline that is one call: its name and the call.
+struct Step<F>(StageName, F);
+
+impl<T, F: FnOnce(&mut Runner<'_>) -> Result<T, pso::PsoError>> Stage for Step<F> {
+    type Output = T;
+    fn name(&self) -> StageName {
+        self.0
+    }
+    fn run(self, runner: &mut Runner<'_>) -> Result<T, pso::PsoError> {
+        (self.1)(runner)
+    }
+}
+
+/// The global stage of the plan (`search::global`), its main swarm reported per
+/// iteration and stopped by the runner's flag.
+struct Global<'p> {
+    problem: &'p Problem,
+    settings: &'p pso::Settings,
+    guess: Vec<f64>,
+}
+
+impl Stage for Global<'_> {
+    type Output = GlobalOutcome;
+    fn name(&self) -> StageName {
+        StageName::Global
+    }
+    fn run(self, runner: &mut Runner<'_>) -> Result<GlobalOutcome, pso::PsoError> {
+        let (problem, stop) = (self.problem, runner.stop_flag());
+        // The progress report's feasibility flag of the best point, evaluated again only
+        // when the best point moved (most iterations keep it): one serial evaluation per
+        // iteration otherwise.
+        let mut flagged: Option<(Vec<f64>, bool)> = None;
+        let observer = pso::ControlFn(|info: &pso::IterationInfo<'_>| {
+            let feasible = match &flagged {
+                Some((x, f)) if x.as_slice() == info.best_position => *f,
+                _ => {
+                    let f = problem.evaluate(info.best_position).violations.is_clean();
+                    flagged = Some((info.best_position.to_vec(), f));
+                    f
+                }
+            };
+            runner.report(|p| {
+                p.iteration = info.iteration;
+                p.best = info.best_cost;
+                p.feasible = feasible;
+                p.evaluations = info.evaluations;
+            });
+            if runner.stopped() {
+                pso::Control::Stop
+            } else {
+                pso::Control::Continue
+            }
+        });
+        global_stage(problem, self.settings, self.guess, observer, stop)
+    }
+}
+
+/// The final rows of the rounds' decision and their dense check (with the continuous
+/// singularity test and the time scaling), the timing report and the samples of the
+/// output: the final timing where the task's timing gives one, else the dense check's
+/// rows on the uniform clock.
+type FinalTiming = (
+    RoundsOutcome,
+    Vec<EvaluatedRow>,
+    DenseCheck,
+    Option<TimingReport>,
+    usize,
+);
+
+fn final_timing(mut rounds: RoundsOutcome) -> FinalTiming {
+    let (problem, best) = (&rounds.problem, rounds.decision.clone());
+    let (rows, check, timing, output_samples) = match final_plan::final_rows(problem, &best) {
+        Some((rows, mut check, timing)) => {
+            instants::apply_det_refinement(problem, &best, &mut check);
+            dense::fill(problem, &rows, &mut check);
+            let n = check.samples;
+            (rows, check, timing, n)
+        }
+        None => {
+            // The rounds' last dense check is of this decision: not repeated.
+            let (dense_rows, mut check) = match rounds.checked.take() {
+                Some(c) => c,
+                None => instants::dense_check(problem, &best),
+            };
+            dense::fill(problem, &dense_rows, &mut check);
+            let n = problem.task().resolution.output_samples;
+            let rows = if n == check.samples {
+                dense_rows // the same instants
+            } else {
+                dense::sample(problem, &best, n).0
+            };
+            (rows, check, None, n)
+        }
+    };
+    (rounds, rows, check, timing, output_samples)
 }
 
 /// Whether the rounds ended infeasible with constraint points in use, the case for

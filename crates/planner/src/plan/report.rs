@@ -1,5 +1,5 @@
 //! What a plan is and what `summary.json` says of it: [`Plan`], [`Summary`] and their
-//! parts, and [`Progress`] for a progress bar.
+//! parts.
 
 use serde::Serialize;
 use task::{CostSpec, EnergyDefinition};
@@ -46,7 +46,7 @@ pub struct Plan {
     pub constraint_rounds: RoundsReport,
     /// What the local refinement after the swarm did (`None` with `"refine": false`).
     pub refine: Option<RefineReport>,
-    /// Under `dominate_uniform`: the two plans compared and the one kept (`dominance.rs`).
+    /// Under `dominate_uniform`: the two plans compared and the one kept (`plan/dominance.rs`).
     pub dominance: Option<DominanceReport>,
 }
 
@@ -67,23 +67,6 @@ pub struct OptimizerReport {
     /// before the independent ones. The refined point is the best of them.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub restarts: Vec<StartReport>,
-}
-
-/// Progress of a plan, for a progress bar.
-#[derive(Debug, Clone, Copy)]
-pub struct Progress {
-    /// Iteration (0 = initial swarm).
-    pub iteration: usize,
-    /// Maximum iterations.
-    pub max_iterations: usize,
-    /// Best pseudo-cost so far (under `search.continuation.swarm_f_max_factor` priced
-    /// with the swarms' relaxed `f_max`).
-    pub best: f64,
-    /// Whether the best path so far has no penalty at the Simpson nodes (of the task
-    /// itself, also under a relaxed swarm).
-    pub feasible: bool,
-    /// Evaluations so far.
-    pub evaluations: u64,
 }
 
 /// The cost part of the summary.

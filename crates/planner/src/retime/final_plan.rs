@@ -212,7 +212,7 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
         feasible: check.feasible,
     };
     // Under `dominate_uniform` a candidate no slower and no costlier in energy than the
-    // uniform-clock plan beats any that is not (`dominance.rs`); the cost decides among
+    // uniform-clock plan beats any that is not (`plan/dominance.rs`); the cost decides among
     // equals. Without it every candidate dominates.
     let key = |e: &report::TimingCandidate| (!price::dominates(problem, e.t_f, e.energy_j), e.cost);
     let mut compared = vec![entry("uniform", &rows_u, &check_u)];
@@ -245,7 +245,7 @@ fn mixed_final(problem: &Problem, decision: &[f64], o: &TimeOptimalOptions) -> O
     // Under `dominate_uniform`, where no candidate passing the dense check is no worse
     // than the uniform-clock plan (at high μ the mixed-cost optimum buys time with a
     // little more energy than the bound allows): the same programme with less weight on
-    // time, bisected, the cheapest dominating member kept (`dominance.rs`).
+    // time, bisected, the cheapest dominating member kept (`plan/dominance.rs`).
     let dp_allowed = o.mixed_levels > 0 && o.smooth.is_none() && o.jerk.is_none();
     if let (Some(_), CostSpec::Mixed { mu, .. }, true) =
         (problem.dominance(), problem.task().cost, dp_allowed)

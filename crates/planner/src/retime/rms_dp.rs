@@ -6,7 +6,7 @@
 //! problem. Its Lagrangian over the legs `S` that break it in the time-optimal timing,
 //! with one common multiplier `ν` on the normalised constraints, is
 //! `T + ν Σ_{i∈S} ∫ (f_i²/F_i² − 1) dt`: an integral of a stage cost, which the DP of
-//! `timing/mixed.rs` ([`mixed::dp`]) minimises exactly over its (grid point, `ṡ²`
+//! `retime/mixed.rs` ([`mixed::dp`]) minimises exactly over its (grid point, `ṡ²`
 //! level) family, with the step's forces at both ends (trapezoid, the interval's `s̈`).
 //! The `dt` coefficient `1 − ν|S|` stays positive for `ν < 1/|S|` (above it the DP would
 //! buy slow, low-force steps for their own sake). `ν` is bisected until the worst leg's

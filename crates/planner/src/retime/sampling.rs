@@ -111,7 +111,7 @@ pub(super) fn interval_ratios<T: topp::Timing + ?Sized>(
     let d = problem.dim();
     let mut buf = [vec![0.0; d], vec![0.0; d], vec![0.0; d]];
     // Under a clock tolerance δ the limits must also hold on clocks 1 + δ slower and
-    // faster (time_scaling.rs): forces `f_s + u·(f − f_s)`, rates `√u·l̇`, accelerations
+    // faster (check/time_scaling.rs): forces `f_s + u·(f − f_s)`, rates `√u·l̇`, accelerations
     // `u·l̈` at `u = (1 + δ)^∓2`, `f_s` the forces at rest at the pose.
     let tol = lim.clock_tolerance;
     let clocks = path_point::tolerance_clocks(tol);

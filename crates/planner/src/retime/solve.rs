@@ -30,7 +30,7 @@ use crate::retime::types::SmoothReport;
 use crate::retime::types::ThermalReport;
 
 /// Re-time the path of `decision` time-optimally, sample it at `options.rate_hz` and
-/// dense-check it; the check has its `time_scaling` (time_scaling.rs).
+/// dense-check it; the check has its `time_scaling` (check/time_scaling.rs).
 ///
 /// # Errors
 /// [`RetimeError`]: invalid options, a singular pose on the path, or no timing (naming

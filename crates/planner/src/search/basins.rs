@@ -4,7 +4,7 @@
 //! that refines best. So the global stage refines the swarm's best and the next-best
 //! *distinct* personal bests (or, when the task keeps the swarm's archive,
 //! `optimizer.archive`, its members: the best distinct points of the whole run), and
-//! keeps the best refined point (refine.rs).
+//! keeps the best refined point (search/refine.rs).
 
 /// Two personal bests are distinct when some decision coordinate differs by at least this
 /// fraction of its box width (the largest box-normalised coordinate difference). The

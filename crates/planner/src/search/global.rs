@@ -62,7 +62,7 @@ pub(crate) struct GlobalOutcome {
     /// Every swarm run, the first included, under `search.restarts` > 0 or
     /// `search.starts` > 1 (empty otherwise).
     pub(crate) starts: Vec<StartReport>,
-    /// The refinement's candidates not kept, cheapest first (refine.rs,
+    /// The refinement's candidates not kept, cheapest first (search/refine.rs,
     /// `refine_keeping_alternatives`; empty with one basin or `"refine": false`).
     pub(crate) alternatives: Vec<Vec<f64>>,
 }
@@ -73,10 +73,10 @@ pub(crate) struct GlobalOutcome {
 /// iterations of the budget `particles × (1 + max_iterations)`, another swarm from the
 /// same guess with seed [`restart_seed`] and what is left; under `search.starts` = K > 1,
 /// K − 1 more swarms with the full budget each (seeds [`start_seed`]), the stop flag
-/// ending them early; then the local refinement (refine.rs, a small-step CMA-ES) from
+/// ending them early; then the local refinement (search/refine.rs, a small-step CMA-ES) from
 /// the best swarm's best, which is never worse than it, and under `search.basins` > 1
 /// from its other distinct personal bests (and the other swarms' bests) too
-/// (basins.rs), the best refined point kept. Under
+/// (search/basins.rs), the best refined point kept. Under
 /// `search.continuation.swarm_f_max_factor` every swarm prices the task with `f_max`
 /// multiplied by it, and its costs (the history, the starts' bests) are relaxed prices.
 pub(crate) fn global_stage<B: pso::Observer>(
@@ -87,7 +87,7 @@ pub(crate) fn global_stage<B: pso::Observer>(
     stop: &AtomicBool,
 ) -> Result<GlobalOutcome, pso::PsoError> {
     // Under `search.continuation.swarm_f_max_factor` the swarms price the task with a
-    // relaxed force limit (refine/continuation.rs); their bests are the refinement's
+    // relaxed force limit (search/refine/continuation.rs); their bests are the refinement's
     // basins, and every point from there on is priced on `problem` itself.
     let relaxed = problem
         .task()
@@ -219,7 +219,7 @@ pub(crate) fn global_stage<B: pso::Observer>(
             None => (problem.project(&best.best_position), None, Vec::new()),
         };
     // A refined point that breaks a limit between the nodes: refine again with the
-    // limits priced between them too (refine/subdivide.rs); its result replaces the
+    // limits priced between them too (search/refine/subdivide.rs); its result replaces the
     // refined point and its candidates the alternatives.
     if let Some(((x, _, others), sub)) = subdivide::refine_subdivided(problem, &basins, &refined)? {
         refined = x;

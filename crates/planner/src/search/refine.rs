@@ -49,7 +49,7 @@ pub struct RefineReport {
     /// (`refine.sigma`, then `search.extra_sigmas`) (absent with one run).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub basins: Vec<BasinReport>,
-    /// The subdivided refinement (`resolution.refine_subdivision`; refine.rs
+    /// The subdivided refinement (`resolution.refine_subdivision`; search/refine.rs
     /// `subdivide`), run when the refined point above broke a limit between the nodes;
     /// its result is then the stage's. Absent when not run.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -96,7 +96,7 @@ pub(crate) fn refine(
 }
 
 /// Refine `starts` (the swarm's best decision vector first, then the other distinct
-/// optima of `search.basins`, basins.rs) each with the CMA-ES, once from `refine.sigma`
+/// optima of `search.basins`, search/basins.rs) each with the CMA-ES, once from `refine.sigma`
 /// and once from each of `search.extra_sigmas`, and keep the lowest refined pseudo-cost
 /// (ties: the earlier run); `None` when `refine` is off. A refined point
 /// that fails the dense check is dropped for the swarm's best when that passes it. With
@@ -105,7 +105,7 @@ pub(crate) fn refine(
 /// Also returns the other candidates it had: every basin's refined point and the swarm's
 /// best (`starts[0]`) except the one kept, in the order of their pseudo-costs (ties:
 /// refined points in basin order, then the swarm's best). They are the fallbacks of a
-/// plan whose constraint-point rounds end infeasible (plan.rs, `basin_fallback`); empty
+/// plan whose constraint-point rounds end infeasible (plan/pipeline.rs, `basin_fallback`); empty
 /// with one basin refined at one step.
 ///
 /// # Errors
@@ -137,7 +137,7 @@ pub(crate) type RefinedWithAlternatives = (Vec<f64>, RefineReport, Vec<Vec<f64>>
 /// refinement's other settings, or the default refinement's with `"refine": false`);
 /// `None` when `search.polish` is 0. Its point is the lowest the CMA-ES evaluated (never
 /// worse than `start`), **not** dense-checked: the plan checks it and, when it breaks a
-/// limit between the nodes, runs the rounds from it (plan.rs `polish_stage`).
+/// limit between the nodes, runs the rounds from it (plan/pipeline.rs `polish_stage`).
 ///
 /// # Errors
 /// As [`refine_keeping_alternatives`].
@@ -195,7 +195,7 @@ fn refine_with(
     let bounds = cmaes::Bounds::new(b.lower().to_vec(), b.upper().to_vec())
         .map_err(|e| fail(e.to_string()))?;
     let cost = |x: &[f64]| problem.evaluate(x).pseudo_cost;
-    // Every point kept carries the travel time it is priced at (problem/shortest_time.rs;
+    // Every point kept carries the travel time it is priced at (model/problem/shortest_time.rs;
     // the identity unless the time is derived from the shape).
     let starts: Vec<Vec<f64>> = starts.iter().map(|s| problem.project(s)).collect();
     let sigmas: Vec<f64> = std::iter::once(settings.sigma)
@@ -351,7 +351,7 @@ fn refine_with(
 enum Acceptance {
     /// The lowest that passes the dense check (the refinement's rule, above).
     DenseCheck,
-    /// The lowest, unchecked: the caller checks it (the polish, plan.rs `polish_stage`).
+    /// The lowest, unchecked: the caller checks it (the polish, plan/pipeline.rs `polish_stage`).
     Lowest,
 }
 
@@ -487,7 +487,7 @@ pub(super) mod tests {
         // 300 per refined basin (`search.basins`, the default's distinct optima).
         assert!(r.evaluations <= 300 * r.basins.len().max(1) as u64 && r.evaluations > 1);
         // The plan is the refined point, unless the rounds repaired a cheaper basin the
-        // acceptance rule dropped (plan.rs `cheaper_basin`), which is then cheaper.
+        // acceptance rule dropped (plan/pipeline.rs `cheaper_basin`), which is then cheaper.
         if plan
             .constraint_rounds
             .cheaper_basin

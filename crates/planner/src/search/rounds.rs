@@ -1,6 +1,6 @@
 //! Adaptive constraint-point rounds (`resolution.constraint_rounds`), the stage after the
 //! optimiser: dense-check the incumbent; if it breaks a limit between the nodes, add the
-//! instants of the worst violations as constraint points (see `constraints.rs`),
+//! instants of the worst violations as constraint points (see `model/problem/points.rs`),
 //! re-optimise locally from the incumbent with those points priced, and repeat until the
 //! dense check is clean or the rounds are spent.
 //!
@@ -11,7 +11,7 @@
 //! The constraint points are path parameters `s`; under the uniform clock they are the
 //! fractions `t/t_f`. Under `"timing": "time-optimal"` the rounds work from the dense
 //! check of the final timing (its rows' times mapped back to `s`), and the points are
-//! priced by `timing.rs`: lengths, `det`, joints and interference at the points as here,
+//! priced by `model/problem/timed.rs`: lengths, `det`, joints and interference at the points as here,
 //! the timing's limits by adding the points to each candidate's timing grid.
 
 use serde::Serialize;
@@ -58,18 +58,18 @@ pub struct RoundsReport {
     pub global_restart: Option<GlobalRestart>,
     /// Whether the rounds (and the restart) ended infeasible and the rounds were run
     /// again from the multi-basin refinement's other candidates (`search.basins` > 1;
-    /// plan.rs `basin_fallback`); when one ended feasible, the fields above add its
+    /// plan/pipeline.rs `basin_fallback`); when one ended feasible, the fields above add its
     /// rounds to the first ones. Absent when not needed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub basin_fallback: Option<BasinFallback>,
     /// Whether the rounds were also run from a cheaper refined basin that the
-    /// refinement's acceptance rule had dropped for failing the dense check (plan.rs
+    /// refinement's acceptance rule had dropped for failing the dense check (plan/pipeline.rs
     /// `cheaper_basin`); when kept, the fields above add its rounds to the first ones.
     /// Absent when not needed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cheaper_basin: Option<CheaperBasin>,
     /// Whether the polish (`search.polish`) found a point that failed the dense check and
-    /// the rounds were run again from it (plan.rs `polish_stage`); when kept, the fields
+    /// the rounds were run again from it (plan/pipeline.rs `polish_stage`); when kept, the fields
     /// above add those rounds to the earlier ones. Absent when not needed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub polish_rounds: Option<CheaperBasin>,
@@ -79,7 +79,7 @@ pub struct RoundsReport {
     pub polish: Option<PolishReport>,
 }
 
-/// The polish of [`RoundsReport::polish`] (plan.rs `polish_stage`).
+/// The polish of [`RoundsReport::polish`] (plan/pipeline.rs `polish_stage`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PolishReport {
     /// CMA-ES runs (at most `search.polish_passes`): the first from the rounds' point,

@@ -109,7 +109,7 @@ pub(crate) fn push_constraints(
     }
     // Under a clock tolerance δ the same limits hold with the timing run uniformly
     // slower or faster by 1 + δ: `(s̈, ṡ²)` scaled by `u = (1 + δ)^∓2`, each force
-    // `u·(a s̈ + b ṡ²) + c` (time_scaling.rs), each acceleration `u·(l' s̈ + l'' ṡ²)`, each
+    // `u·(a s̈ + b ṡ²) + c` (check/time_scaling.rs), each acceleration `u·(l' s̈ + l'' ṡ²)`, each
     // rate `√u·l' ṡ`. Slower only lowers the rates and accelerations, and `u` between the
     // two ends is kept by these, since every constraint is affine in `u`.
     let tol = lim.clock_tolerance;

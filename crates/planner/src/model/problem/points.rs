@@ -58,7 +58,7 @@ pub(crate) fn point_penalty(
 
 /// [`point_penalty`], the points' inverse dynamics taken from `unit` (the closed-form
 /// time's samples of the same shape at `t_f = 1`, one per point, scaled to the spline's
-/// `t_f`; `problem/shortest_time.rs`) when given, instead of computed.
+/// `t_f`; `model/problem/shortest_time.rs`) when given, instead of computed.
 pub(crate) fn point_penalty_with(
     problem: &Problem,
     spline: &RestToRestSpline,
@@ -123,7 +123,7 @@ pub(crate) fn point_penalty_with(
             LegExtremes::of(l, id.rates[i], id.accelerations[i], id.forces[i])
                 .add_penalties(task, tight, &mut total, v);
             if let Some(acts) = robot.actuators() {
-                // The force-speed envelope, priced as at the nodes (actuation.rs): force
+                // The force-speed envelope, priced as at the nodes (model/actuation.rs): force
                 // weight, relative to the stall force.
                 let a = &acts[i];
                 let (f, r) = (id.forces[i], id.rates[i]);

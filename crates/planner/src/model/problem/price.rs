@@ -9,7 +9,7 @@ use crate::base::penalty::{Evaluation, penalty, pseudo_cost_of};
 use crate::model::problem::Bound;
 
 /// Bisection steps of the final timing's weight on time where no candidate dominates
-/// (`timing/final_plan.rs`): each one dynamic programme and a dense check.
+/// (`retime/final_plan.rs`): each one dynamic programme and a dense check.
 pub(crate) const BISECTION_STEPS: usize = 4;
 
 /// The energy of the task's definition in an evaluation.

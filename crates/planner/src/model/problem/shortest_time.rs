@@ -335,7 +335,7 @@ impl UnitSample {
     }
 
     /// The largest excess of a leg's motor force over the envelope at its speed,
-    /// tightened by the margin, at `u` (as `actuation.rs` and `constraints.rs` price it;
+    /// tightened by the margin, at `u` (as `model/actuation.rs` and `model/problem/points.rs` price it;
     /// ≤ 0 when every leg is within it).
     fn envelope_excess(&self, acts: &[actuator::Actuator; 6], u: f64) -> f64 {
         let w = u.sqrt();

@@ -108,7 +108,7 @@ pub(crate) fn evaluate_optimal(
     let n_seg = problem.n_segments();
     let mut machine = NodeTracker::screened(problem.robot(), n_seg, m);
     // The timing grid: `n` equal intervals, and the constraint points (path parameters,
-    // see `rounds.rs`) with their own margin. At the points only the timing's limits are
+    // see `search/rounds.rs`) with their own margin. At the points only the timing's limits are
     // added here; their timing-independent limits are priced below, by `point_penalty`.
     let pm = problem.point_margin();
     let mut margins: Vec<f64> = Vec::with_capacity(n + 1);
@@ -197,7 +197,7 @@ pub(crate) fn evaluate_optimal(
         .and_then(|tp| topp::solve(tp, &topp::Options::default()).ok());
     let (Some(sol), Some(tp)) = (sol, tp.as_ref()) else {
         // No timing: priced like a force violation by how far the force limits would
-        // have to be raised for a timing to exist (timing/relaxation.rs), and never
+        // have to be raised for a timing to exist (model/relaxation.rs), and never
         // below a sign flip's penalty, so a timeable path always wins. Beyond the
         // largest factor tried, by that factor and the static excess on top.
         v.f_max += 1;

@@ -8,8 +8,8 @@
 //! `f_max_factor` the class is wide, and its relaxed optimum lies just beside the
 //! feasible sheet (docs/planner.md, "Continuation from a relaxed force limit"). A short
 //! run on the task itself then only has to step onto it, which the penalty of a path
-//! with no timing guides (`timing/relaxation.rs`). With `swarm_f_max_factor` the swarms
-//! that find the basins price a relaxed limit too (`plan/global.rs`): where the swarms'
+//! with no timing guides (`model/relaxation.rs`). With `swarm_f_max_factor` the swarms
+//! that find the basins price a relaxed limit too (`search/global.rs`): where the swarms'
 //! bests under the task's limit all lie outside the fast class, no refinement from them
 //! reaches it (docs/planner.md, "Relaxed swarms").
 
