@@ -4,7 +4,7 @@
 use crate::base::penalty::Evaluation;
 use dynamics::nalgebra::Vector6;
 use dynamics::{LegGeometry, Robot};
-use spline::{GridSamples, RestToRestSpline, SampleGrid};
+use spline::{RestToRestSpline, SampleGrid};
 
 pub(crate) mod path;
 pub(crate) mod points;

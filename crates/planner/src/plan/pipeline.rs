@@ -23,7 +23,7 @@ use crate::search::rounds::GlobalRestart;
 use crate::search::rounds::PolishReport;
 use crate::search::rounds::RoundsOutcome;
 use crate::search::stage::{Progress, Runner, Stage, StageName};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 /// [`plan_with_stop`] with `guess` as the swarm's particle 0 (the straight line, or

@@ -30,7 +30,11 @@
 //! It applies under the time cost, the uniform clock and a free time (docs/planner.md,
 //! "Travel time in closed form").
 
-use super::*;
+use dynamics::nalgebra::Vector6;
+use spline::GridSamples;
+use task::{CostSpec, TimeSpec};
+
+use super::Problem;
 use crate::base::penalty::Evaluation;
 use dynamics::{InverseDynamics, Kinematics};
 

@@ -2,7 +2,10 @@
 //! dynamics per node, the integrals of the costs, and the penalties of Eqs. 22–25 and
 //! of the machine limits by one rule ([`penalty`]).
 
-use super::*;
+use spline::GridSamples;
+use task::{CostSpec, EnergyDefinition, LengthMeasure};
+
+use super::Problem;
 use crate::base::penalty::Evaluation;
 use crate::base::penalty::LegExtremes;
 use crate::base::penalty::SIGN_FLIP_NODE_PENALTY;

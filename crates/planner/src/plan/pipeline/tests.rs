@@ -4,6 +4,7 @@
 use super::*;
 use crate::model::problem::points::tests::problem_on;
 use crate::plan::{plan, plan_with_stop};
+use std::sync::atomic::Ordering;
 
 use crate::test_pool::in_pool;
 
