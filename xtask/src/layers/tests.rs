@@ -373,3 +373,76 @@ fn the_layer_declaration_is_read_from_package_metadata() {
         "{err:#}"
     );
 }
+
+/// The planner's declared layers, bottom to top, as `crates/planner/Cargo.toml` has them
+/// (asserted against the file, so the test follows a change of the declaration).
+fn planner_layers(repo: &std::path::Path) -> Layers {
+    let order = ["base", "model", "check", "retime", "search", "plan"];
+    let manifest = std::fs::read_to_string(repo.join("crates/planner/Cargo.toml")).unwrap();
+    let declared = format!("order = [{}]", order.map(|l| format!("\"{l}\"")).join(", "));
+    assert!(
+        manifest.contains(&declared),
+        "the planner declares {declared}"
+    );
+    let single: Vec<[&str; 1]> = order.iter().map(|l| [*l]).collect();
+    let order: Vec<&[&str]> = single.iter().map(|l| &l[..]).collect();
+    layers(&order)
+}
+
+/// Copy the directory tree `from` into `to`.
+fn copy_tree(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_tree(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn the_planner_is_layered_and_one_upward_import_breaks_it() {
+    let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let layers = planner_layers(&repo);
+    let clean = check_crate(
+        &repo.join("crates/planner/src/lib.rs"),
+        &repo,
+        Some(&layers),
+    )
+    .unwrap();
+    assert_eq!(sites(&clean), [], "the planner as it is has no finding");
+    assert!(
+        clean.files > 40,
+        "the whole crate was read: {} files",
+        clean.files
+    );
+    // The same crate with one import from the bottom layer into the search layer.
+    let dir = tempfile::tempdir().unwrap();
+    copy_tree(&repo.join("crates/planner/src"), &dir.path().join("src"));
+    let penalty = dir.path().join("src/base/penalty.rs");
+    let text = std::fs::read_to_string(&penalty).unwrap();
+    let at = text.find("\nuse ").unwrap() + 1;
+    let line = text[..at].lines().count() + 1;
+    let broken = format!(
+        "{}use crate::search::rounds::RoundsReport;\n{}",
+        &text[..at],
+        &text[at..]
+    );
+    std::fs::write(&penalty, broken).unwrap();
+    let report = check_crate(&dir.path().join("src/lib.rs"), dir.path(), Some(&layers)).unwrap();
+    let c: Vec<_> = sites(&report)
+        .into_iter()
+        .filter(|(rule, _, _)| *rule == Rule::C)
+        .collect();
+    assert_eq!(
+        c,
+        [(Rule::C, "src/base/penalty.rs", line)],
+        "{:?}",
+        report.findings
+    );
+    // It also closes a cycle (search imports from base): rule A names it too.
+    assert!(sites(&report).iter().any(|(rule, _, _)| *rule == Rule::A));
+}
