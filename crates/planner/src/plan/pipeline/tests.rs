@@ -6,6 +6,8 @@ use crate::model::problem::points::tests::problem_on;
 use crate::plan::{plan, plan_with_stop};
 use std::sync::atomic::Ordering;
 
+use crate::search::stage::StageName;
+
 use crate::test_pool::in_pool;
 
 #[test]
@@ -158,7 +160,7 @@ fn a_set_stop_flag_ends_the_plan_after_the_iteration_that_sees_it() {
     let out = plan_with_stop(
         &p,
         |pr| {
-            seen.push(pr.iteration);
+            seen.push((pr.stage, pr.iteration, pr.best.is_finite()));
             if pr.iteration == 3 {
                 stop.store(true, Ordering::Relaxed);
             }
@@ -167,8 +169,46 @@ fn a_set_stop_flag_ends_the_plan_after_the_iteration_that_sees_it() {
     )
     .unwrap();
     assert!(out.is_none(), "a stopped plan returns no plan");
-    // Iterations 0 (the initial swarm) to 3, then nothing: the swarm did not go on to 40.
-    assert_eq!(seen, vec![0, 1, 2, 3]);
+    // The global stage's start (nothing evaluated yet), its iterations 0 (the initial
+    // swarm) to 3, then nothing: the swarm did not go on to 40 and no later stage started.
+    let g = StageName::Global;
+    assert_eq!(
+        seen,
+        vec![
+            (g, 0, false),
+            (g, 0, true),
+            (g, 1, true),
+            (g, 2, true),
+            (g, 3, true)
+        ]
+    );
+
+    // Not stopped, every stage is reported once when it starts, in the pipeline's order
+    // (no global restart: that stage runs only after infeasible rounds with points).
+    let mut stages: Vec<StageName> = Vec::new();
+    let never = AtomicBool::new(false);
+    plan_with_stop(
+        &p,
+        |pr| {
+            if stages.last() != Some(&pr.stage) {
+                stages.push(pr.stage);
+            }
+        },
+        &never,
+    )
+    .unwrap()
+    .expect("not stopped");
+    assert_eq!(
+        stages,
+        [
+            StageName::Global,
+            StageName::Rounds,
+            StageName::BasinFallback,
+            StageName::CheaperBasin,
+            StageName::Polish,
+            StageName::FinalTiming
+        ]
+    );
 
     let never = AtomicBool::new(false);
     let a = plan_with_stop(&p, |_| {}, &never)
