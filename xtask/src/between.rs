@@ -57,7 +57,7 @@ pub(crate) fn run(task: &Path, a: &Path, b: &Path, steps: usize) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::workspace_root;
+    use crate::paths::workspace_root;
 
     fn write_plan(dir: &Path, points: &[[f64; 6]], t_f: f64) {
         let v = serde_json::json!({"control_points": points, "t_f": t_f});

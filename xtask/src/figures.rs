@@ -5,7 +5,7 @@
 //! - Fig. 3: `det(Jacob)` along the straight constant-orientation path from `x_0` to `x_f`
 //!   (no planning; the end poses of `data/tasks/force-constant.json`).
 //!
-//! Every figure uses [`REPRODUCTION_ROBOT`] (the chapter's no-spin model) in place of the
+//! Every figure uses [`REPRODUCTION_ROBOT`](common::REPRODUCTION_ROBOT) (the chapter's no-spin model) in place of the
 //! task files' robot.
 //! - Figs. 4–8: the minimum-force plans at `t_f = 20 s`, constant and varied orientation
 //!   (`force-constant`, `force-varied`): positions, angles, `det(Jacob)`, forces, lengths.
@@ -22,6 +22,7 @@
 
 mod charts;
 mod columns;
+mod common;
 mod compare;
 mod energy_time;
 pub(crate) mod jerk;
@@ -29,27 +30,24 @@ mod plot;
 mod straight;
 mod table;
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use dynamics::Robot;
-use dynamics::nalgebra::Vector6;
-use planner::trajectory::EvaluatedRow;
-use planner::{CostSpec, Plan, Problem, Summary, Task};
 
-use crate::workspace_root;
-use plot::{LegendAt, Panel, Series, render};
-use {charts::*, columns::*, straight::*, table::*};
+use crate::paths::workspace_root;
+use charts::{convergence, fig4, fig5, fig6, fig7, fig8, fig9};
+use common::{PLANS, PLOT_SAMPLES, Run, load};
+use straight::fig3;
+use table::{Line, spread, spread_table, table, write_summary};
 
 /// Options of the `figures` task.
 #[derive(Debug, Clone)]
 pub(crate) struct Options {
     /// Output directory; `None` = `out/figures` under the workspace root.
     pub(crate) out: Option<PathBuf>,
-    /// Small optimiser budget ([`QUICK_PARTICLES`] × [`QUICK_ITERATIONS`]).
+    /// Small optimiser budget ([`QUICK_PARTICLES`](common::QUICK_PARTICLES) × [`QUICK_ITERATIONS`](common::QUICK_ITERATIONS)).
     pub(crate) quick: bool,
     /// Also rerun every plan with seeds `1..=seeds` (0 = don't).
     pub(crate) seeds: u64,
@@ -57,41 +55,6 @@ pub(crate) struct Options {
 
 /// Default output directory, workspace-relative.
 pub(crate) const DEFAULT_OUT: &str = "out/figures";
-/// Task files, workspace-relative.
-const TASK_DIR: &str = "data/tasks";
-/// The chapter's swarm: 40 particles, at most 350 iterations.
-const CHAPTER_PARTICLES: usize = 40;
-/// See [`CHAPTER_PARTICLES`].
-const CHAPTER_ITERATIONS: usize = 350;
-/// Refinement evaluations per basin of the reproduction: the planner's default when
-/// docs/reproduction.md was measured (it is 3000 since; `planner::DEFAULT_REFINE_EVALUATIONS`).
-const REPRODUCTION_REFINE_EVALUATIONS: u64 = 2000;
-/// The robot every figure is planned on, workspace-relative: the chapter's model (no leg
-/// spin, Eq. 7; no joint limits or leg radii), not the shipped tasks' exact machine
-/// `data/robots/chapter.json`, so that the figures compare like with like.
-pub(crate) const REPRODUCTION_ROBOT: &str = "data/robots/chapter-no-spin.json";
-/// Swarm size with `--quick`.
-pub(crate) const QUICK_PARTICLES: usize = 12;
-/// Iterations with `--quick`.
-pub(crate) const QUICK_ITERATIONS: usize = 20;
-/// Samples per path in the figures and their CSVs (the feasibility check in
-/// `summary.csv` is the planner's own, on `resolution.check_samples` samples).
-const PLOT_SAMPLES: usize = 201;
-/// Samples of the straight path of Fig. 3 (its CSV and zero crossings).
-const FIG3_SAMPLES: usize = 1001;
-/// Every how many of them Fig. 3 draws (keeps the SVG small).
-const FIG3_PLOT_STRIDE: usize = 4;
-
-/// The plans: task file stem and legend label.
-const PLANS: [(&str, &str); 7] = [
-    ("force-constant", "constant orientation"),
-    ("force-varied", "varied orientation"),
-    ("energy", "μ = 0 (energy)"),
-    ("mixed-0.3", "μ = 0.3"),
-    ("mixed-0.6", "μ = 0.6"),
-    ("mixed-0.8", "μ = 0.8"),
-    ("time", "μ = 1 (time)"),
-];
 
 /// Every figure: `<stem>.svg` and `<stem>.csv` are written.
 pub(crate) const FIGURES: [&str; 10] = [
@@ -106,17 +69,6 @@ pub(crate) const FIGURES: [&str; 10] = [
     "fig9",
     "convergence",
 ];
-
-/// A finished plan and its densely sampled path for the figures.
-struct Run {
-    name: &'static str,
-    label: &'static str,
-    problem: Problem,
-    plan: Plan,
-    summary: Summary,
-    /// [`PLOT_SAMPLES`] samples with inverse dynamics (singular samples left out).
-    rows: Vec<EvaluatedRow>,
-}
 
 /// Run the task; the exit code is non-zero when a file is missing.
 pub(crate) fn run(opts: &Options) -> Result<ExitCode> {
@@ -245,69 +197,20 @@ fn missing_files(paths: &[PathBuf]) -> Vec<PathBuf> {
         .collect()
 }
 
-/// Load a shipped task, optionally with the quick budget or another seed.
-fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> Result<Problem> {
-    let path = root.join(TASK_DIR).join(format!("{name}.json"));
-    let mut task =
-        Task::from_file(&path).with_context(|| format!("task file {}", path.display()))?;
-    // The reproduction's numbers were measured before a task could keep the swarm's
-    // archive (`optimizer.archive`, which `force-varied` sets): refine from the final
-    // personal bests, as then.
-    task.optimizer.archive = None;
-    // ... and without the polish after the constraint-point rounds (`search.polish`,
-    // which `force-varied` sets too).
-    task.search.polish = 0;
-    // ... and with one swarm (`search.starts`, which `force-varied-step` sets) and the
-    // default number of refined basins (`search.basins`, which `force-varied` sets).
-    task.search.starts = 1;
-    task.search.basins = planner::DEFAULT_BASINS;
-    // A task may set its own swarm shape at about the same budget (`"optimizer":
-    // {"particles": 160, "max_iterations": 87}`): the reproduction still runs the
-    // chapter's.
-    let default_but_shape = {
-        let mut o = task.optimizer.clone();
-        o.particles = planner::DEFAULT_PARTICLES;
-        o.max_iterations = planner::DEFAULT_ITERATIONS;
-        o == planner::default_optimizer()
-    };
-    if quick {
-        task.optimizer.particles = QUICK_PARTICLES;
-        task.optimizer.max_iterations = QUICK_ITERATIONS;
-    } else if default_but_shape {
-        // The reproduction runs the chapter's budget, 40 particles × 350 iterations; the
-        // planner's default spends about the same evaluations as 80 × 174
-        // (docs/planner.md, "Measuring plan quality"). All 350 iterations, as the
-        // chapter's figures: the default stagnation stop is off here.
-        task.optimizer.particles = CHAPTER_PARTICLES;
-        task.optimizer.max_iterations = CHAPTER_ITERATIONS;
-        task.optimizer.stall = None;
-    }
-    if let Some(seed) = seed {
-        task.seed = seed;
-    }
-    // The reproduction's numbers (docs/reproduction.md) were measured without the
-    // subdivided refinement that some shipped tasks now set: keep them comparable.
-    task.resolution.refine_subdivision = 1;
-    // ... and with the refinement's default budget of then, 2000 evaluations per basin
-    // (also where a task file sets its own, as `force-varied` does).
-    if let planner::RefineSpec::On(r) = &mut task.refine {
-        r.evaluations = REPRODUCTION_REFINE_EVALUATIONS;
-    }
-    // ... and with the time plan's `t_f` a searched coordinate (`search.closed_form_time`
-    // came later).
-    task.search.closed_form_time = false;
-    task.robot = root.join(REPRODUCTION_ROBOT);
-    let robot = Robot::from_file(&task.robot)
-        .with_context(|| format!("robot file {} of {name}", task.robot.display()))?;
-    Problem::new(task, robot).with_context(|| format!("task file {}", path.display()))
-}
-
 // ---------------------------------------------------------------------------------------
 // Fig. 3: the straight path.
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use charts::steps;
+    use common::{
+        CHAPTER_ITERATIONS, CHAPTER_PARTICLES, FIG3_SAMPLES, REPRODUCTION_REFINE_EVALUATIONS,
+        TASK_DIR,
+    };
+    use planner::Task;
+    use straight::straight_path_of;
+    use table::median;
 
     #[test]
     fn straight_path_crosses_the_singularity_twice() {

@@ -51,7 +51,7 @@ mod tests {
 
     #[test]
     fn printed_robot_file_round_trips_byte_for_byte() {
-        let path = crate::workspace_root().join("data/robots/chapter-as-printed.json");
+        let path = crate::paths::workspace_root().join("data/robots/chapter-as-printed.json");
         let text = std::fs::read_to_string(path).unwrap();
         let spec: dynamics::RobotSpec = serde_json::from_str(&text).unwrap();
         assert_eq!(to_string_compact_arrays(&spec).unwrap(), text);

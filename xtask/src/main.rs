@@ -13,6 +13,7 @@ mod between;
 mod figures;
 mod json;
 mod layers;
+mod paths;
 mod pso_compare;
 mod quality;
 mod signs;
@@ -135,12 +136,6 @@ enum Task {
         #[arg(long, value_name = "FILE")]
         from_csv: Option<PathBuf>,
     },
-}
-
-/// The workspace root: this crate lives in `<root>/xtask`.
-pub(crate) fn workspace_root() -> PathBuf {
-    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    manifest.parent().map(PathBuf::from).unwrap_or(manifest)
 }
 
 fn main() -> ExitCode {

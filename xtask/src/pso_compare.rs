@@ -4,7 +4,7 @@ use std::process::{Command, ExitCode};
 
 use anyhow::{Context, Result, bail};
 
-use crate::workspace_root;
+use crate::paths::workspace_root;
 
 /// Workspace-relative path of the example's source.
 const EXAMPLE: &str = "crates/pso/examples/pso_compare.rs";

@@ -16,6 +16,7 @@
 //! (see [`mod@reference`]), `--update-reference FILE` lowers that file's rows with this
 //! invocation's feasible runs.
 
+mod outcome;
 mod reference;
 
 use std::fmt::Write as _;
@@ -27,7 +28,8 @@ use anyhow::{Context, Result, bail, ensure};
 use dynamics::Robot;
 use planner::{Problem, RefineSpec, Task};
 
-use crate::workspace_root;
+use crate::paths::workspace_root;
+use outcome::Run;
 
 /// Options of the command (see `main.rs` for their help).
 #[derive(Debug, Clone)]
@@ -52,23 +54,6 @@ const QUICK_SEEDS: u64 = 2;
 const QUICK_PARTICLES: usize = 10;
 const QUICK_ITERATIONS: usize = 10;
 const QUICK_REFINE: u64 = 100;
-
-/// One plan's outcome.
-#[derive(Debug, Clone)]
-pub(crate) struct Run {
-    pub(crate) task: String,
-    pub(crate) control_points: usize,
-    pub(crate) simpson: usize,
-    pub(crate) factor: u32,
-    pub(crate) seed: u64,
-    pub(crate) feasible: bool,
-    pub(crate) cost: f64,
-    pub(crate) swarm_cost: f64,
-    /// After the refinement, before the constraint-point rounds.
-    pub(crate) refine_cost: f64,
-    pub(crate) wall_s: f64,
-    pub(crate) refine_wall_s: f64,
-}
 
 /// Run the command; the table goes to stdout.
 pub(crate) fn run(o: &Options) -> Result<ExitCode> {

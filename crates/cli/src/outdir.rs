@@ -83,7 +83,7 @@ impl StagedDir {
                 parent.display()
             )
         })?;
-        let staging = crate::output::like_a_new_file(
+        let staging = output::like_a_new_file(
             tempfile::Builder::new().prefix(&format!(".{}.stewart-", name.to_string_lossy())),
             0o777,
         )

@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use planner::trajectory::to_csv;
 
 use crate::outdir::StagedDir;
-use crate::output::EXIT_INTERRUPTED;
+use crate::output::{EXIT_INTERRUPTED, time_scaling_lines};
 
 /// Run the command.
 pub(crate) fn run(
@@ -146,7 +146,7 @@ fn summary_text(s: &planner::Summary, out: &Path) -> String {
         "  min |det J| = {:.3e} at t = {:.2} s (start {:.3e}); sign changes {}",
         c.min_abs_det.value, c.min_abs_det.t, c.det_start, c.det_sign_changes
     );
-    t += &crate::output::time_scaling_lines(c);
+    t += &time_scaling_lines(c);
     if let Some(j) = &c.joints {
         let kinds = [
             ("base bend", j.base_bend),

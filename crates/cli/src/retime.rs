@@ -11,6 +11,7 @@ use planner::retime::{PlanSummary, RetimeSummary};
 use planner::trajectory::to_csv;
 
 use crate::outdir::StagedDir;
+use crate::output::time_scaling_lines;
 
 /// Run the command.
 pub(crate) fn run(
@@ -101,7 +102,7 @@ pub(crate) fn run(
         retimed.rows.len(),
         rate_hz
     );
-    text += &crate::output::time_scaling_lines(&s.check);
+    text += &time_scaling_lines(&s.check);
     let _ = writeln!(
         text,
         "  {}: wrote {}/trajectory.csv and summary.json",

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::CmaesError;
+use crate::error::CmaesError;
 
 /// Settings of a run. Every step size and tolerance is **relative to the box width**:
 /// the strategy works in the unit cube `y = (x − lower) / (upper − lower)`.

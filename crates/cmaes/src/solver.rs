@@ -8,7 +8,9 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::{Bounds, CmaesError, Objective, Settings};
+use crate::error::CmaesError;
+use crate::objective::Objective;
+use crate::settings::{Bounds, Settings};
 
 /// Which rule ended a run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

@@ -1,7 +1,7 @@
 use nalgebra::{Matrix3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
-use crate::rotation_zyx;
+use crate::frames::rotation_zyx;
 
 /// A platform pose in task-space coordinates `x = [p; ψ θ φ]`: the position of the
 /// platform's centre of gravity in the N frame (m) and ZYX Euler angles (rad, Eq. 34).

@@ -20,7 +20,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::PersonalBest;
+use crate::bounds::normalised_distance;
+use crate::observe::PersonalBest;
 
 /// How the archive is kept ([`Settings::archive`](crate::Settings::archive)).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -55,7 +56,7 @@ impl<'a> Kept<'a> {
     }
 
     fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
-        crate::bounds::normalised_distance(a, b, self.lower, self.upper)
+        normalised_distance(a, b, self.lower, self.upper)
     }
 
     /// Offers one evaluated point (a non-finite cost is never kept).

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::PsoError;
+use crate::error::PsoError;
 
 /// A validated axis-aligned search box: `lower[j] < upper[j]`, all finite,
 /// at least one dimension.

@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Archive, BoundHandling, PsoError};
+use crate::archive::Archive;
+use crate::bounds::BoundHandling;
+use crate::error::PsoError;
 
 /// SPSO-2011 inertia weight `w = 1 / (2 ln 2) ≈ 0.7213`.
 pub const SPSO2011_INERTIA: f64 = 0.721_347_520_444_481_7;

@@ -6,14 +6,16 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::{
-    Bounds, Control, HistoryEntry, InitialVelocity, IterationInfo, NoObserver, Objective, Observer,
-    PersonalBest, PsoError, PsoResult, Settings, StopReason, Topology, Variant, VelocityClamp,
-};
-
 mod moves;
 
 use crate::archive::Kept;
+use crate::bounds::Bounds;
+use crate::error::PsoError;
+use crate::objective::Objective;
+use crate::observe::{
+    Control, HistoryEntry, IterationInfo, NoObserver, Observer, PersonalBest, PsoResult, StopReason,
+};
+use crate::settings::{InitialVelocity, Settings, Topology, Variant, VelocityClamp};
 
 use moves::{ball_offset, clamp_velocity, draw, relative_change, ring_bests};
 

@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use serde::de::DeserializeOwned;
 
-use crate::{RobotError, TaskError};
+use crate::errors::{RobotError, TaskError};
 
 /// `json.dumps(obj)` parsed into a value; numpy arrays and scalars are turned into lists and
 /// numbers with their `tolist()`.

@@ -8,8 +8,8 @@ use planner::trajectory::{EvaluatedRow, output_header};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::TaskError;
 use crate::arrays::array;
+use crate::errors::TaskError;
 use crate::json::{load_problem, to_python};
 
 /// A finished plan. `trajectory` has the columns of `trajectory.csv` (`columns`); the

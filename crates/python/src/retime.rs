@@ -8,9 +8,9 @@ use planner::trajectory::output_header;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTypeError};
 use pyo3::prelude::*;
 
+use crate::errors::{DynamicsError, RetimeError};
 use crate::json::{as_path, load_problem, to_python, to_value};
-use crate::plan::{PlanResult, TrajectoryArrays};
-use crate::{DynamicsError, RetimeError};
+use crate::plan::{PlanResult, SIGNAL_POLL, TrajectoryArrays};
 
 /// A re-timed plan. `trajectory` has the columns of `trajectory.csv` (`columns`); the
 /// named arrays are copies of its column blocks.
@@ -134,7 +134,7 @@ fn retime_interruptibly(
     });
     py.detach(move || {
         loop {
-            match rx.recv_timeout(crate::plan::SIGNAL_POLL) {
+            match rx.recv_timeout(SIGNAL_POLL) {
                 Ok(r) => return Ok(r),
                 Err(RecvTimeoutError::Timeout) => {
                     Python::attach(|py| py.check_signals())?;

@@ -6,8 +6,8 @@ use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::DynamicsError;
 use crate::arrays::{Batch, batch, matrices, same_shape, scalars, vectors};
+use crate::errors::DynamicsError;
 use crate::json::{as_path, robot_from_file, robot_from_value, to_python, to_value};
 
 type ArrayIn<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;

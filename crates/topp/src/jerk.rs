@@ -44,7 +44,9 @@ pub use profile::JerkSolution;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
-use crate::{Options, Problem, ToppError};
+use crate::error::ToppError;
+use crate::problem::{Options, Problem};
+use crate::solver::solve as solve_unlimited;
 
 /// One third-order constraint at one grid point: `|q'·s⃛ + 3q''·ṡs̈ + q'''·ṡ³| ≤ limit`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -470,7 +472,7 @@ pub fn solve(
     }
     // The unlimited optimum: its errors (no timing at all) are the answer, its speeds
     // the first linearisation point and its time the scale of the excess price.
-    let topp = crate::solve(problem, options)?;
+    let topp = solve_unlimited(problem, options)?;
     let t_ref = topp.total_time;
     let weight: Vec<f64> = (0..n)
         .map(|i| {

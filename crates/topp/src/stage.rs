@@ -11,7 +11,8 @@
 //! or the root, so it ends after at most as many steps as `g` has pieces (2–4 in
 //! practice). No allocation after the first call (the line buffers are reused).
 
-use crate::{Conflict, Constraint, Discretisation, Problem, Source};
+use crate::error::{Conflict, Source};
+use crate::problem::{Constraint, Discretisation, Problem};
 
 /// The two lines of each constraint, `u ≤ p_up + q·x` and `u ≥ p_dn + q·x` (they share
 /// the slope), stored as columns so one loop evaluates both envelopes. A one-sided

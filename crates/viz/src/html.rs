@@ -4,7 +4,7 @@ use base64::Engine;
 use dynamics::Robot;
 use serde::Serialize;
 
-use crate::PlanFrames;
+use crate::frames::PlanFrames;
 
 /// Default cap on the frames embedded in the page: enough for smooth scrubbing and plots,
 /// small enough (about 100 kB of JSON) to keep the page light.

@@ -20,7 +20,7 @@ use geometry::rotation_zyx;
 use planner::{LengthMeasure, Limits};
 use std::fmt::Write;
 
-use crate::VizError;
+use crate::frames::VizError;
 
 /// A leg's base (universal) joint as the robot file mounts it.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,7 +1,16 @@
 //! Figs. 4–9 and the convergence plot: which series of which plans go in which panel.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use planner::CostSpec;
+use planner::trajectory::EvaluatedRow;
+
+use super::columns::{Col, POSITION, series, single_csv, write_paths_csv};
+use super::common::Run;
+use super::plot::{LegendAt, Panel, Series, render};
+use super::straight::StraightPath;
+use super::table::fmt_num;
 
 /// Top (x–y) and side (x–z) views of some paths, with the straight path and the ends;
 /// `legend = false` leaves the legend to another panel.

@@ -1,7 +1,9 @@
 //! The CSV files behind the figures: which column of a sampled trajectory goes where.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use planner::trajectory::EvaluatedRow;
 
 /// A column of a sampled trajectory.
 #[derive(Debug, Clone, Copy)]

@@ -11,7 +11,10 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use planner::trajectory::EvaluatedRow;
 
-use super::{Line, Run, StraightPath, mu_of};
+use super::charts::mu_of;
+use super::common::Run;
+use super::straight::StraightPath;
+use super::table::Line;
 
 /// One comparison line.
 #[derive(Debug, Clone)]

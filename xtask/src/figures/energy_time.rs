@@ -14,8 +14,8 @@ use anyhow::{Context, Result};
 use dynamics::Robot;
 use planner::{CostSpec, Problem, Task, TimeSpec};
 
+use super::common::{QUICK_ITERATIONS, QUICK_PARTICLES, TASK_DIR};
 use super::plot::{LegendAt, Panel, Series, render};
-use super::{QUICK_ITERATIONS, QUICK_PARTICLES, TASK_DIR};
 
 /// The sweeps: task stem, label, fixed travel times (s), and those with `--quick`.
 const SWEEPS: [(&str, &str, &[f64], &[f64]); 2] = [

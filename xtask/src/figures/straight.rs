@@ -1,8 +1,16 @@
 //! Fig. 3: `det(Jacob)` along the straight constant-orientation path, and that path
 //! itself (drawn beside the plans of Figs. 4 and 9).
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use dynamics::Robot;
+use dynamics::nalgebra::Vector6;
+use planner::Task;
+
+use super::columns::write_csv;
+use super::common::{FIG3_PLOT_STRIDE, FIG3_SAMPLES, REPRODUCTION_ROBOT, TASK_DIR};
+use super::plot::{LegendAt, Panel, Series, render};
 
 /// `det(Jacob)` along the straight constant-orientation path.
 pub(crate) struct StraightPath {

@@ -1,7 +1,12 @@
 //! `summary.csv`, the printed table and the seed spread (`--seeds N`, `seeds.csv`).
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use planner::Summary;
+
+use super::common::{PLANS, load};
 
 /// One line of `summary.csv` / `seeds.csv`.
 #[derive(Debug, Clone)]

@@ -231,11 +231,12 @@ impl Collector<'_> {
                 i += 2;
                 continue;
             }
-            if word == "use" && !in_attr {
-                if let Some(end) = self.body_use(module, &toks, i) {
-                    i = end;
-                    continue;
-                }
+            if word == "use"
+                && !in_attr
+                && let Some(end) = self.body_use(module, &toks, i)
+            {
+                i = end;
+                continue;
             }
             let after_sep_or_dot = (i >= 2 && is_path_sep(&toks, i - 2))
                 || (i >= 1 && matches!(&toks[i - 1], TokenTree::Punct(p) if p.as_char() == '.'));

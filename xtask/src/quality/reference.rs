@@ -10,7 +10,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
-use super::Run;
+use super::outcome::Run;
 
 /// A group: task, control points, Simpson intervals.
 pub(crate) type Key = (String, usize, usize);

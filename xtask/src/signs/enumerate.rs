@@ -1,8 +1,16 @@
 //! Stage by stage over every sign assignment: the crossing test (a), the end checks
 //! (b1–b3), the path grid (c) and the static corridor (b4), in parallel, keeping the best.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use std::time::Instant;
+
+use dynamics::Robot;
+use dynamics::nalgebra::Vector6;
+use rayon::prelude::*;
+
+use super::corridor;
+use super::progress::Progress;
+use super::scan::{StraightPath, cubic_crosses, jacobian_at, leg_vectors, sample, sign_changes};
+use super::setup::{END_DET_FRACTION, F_MAX, GRID, L_MAX, L_MIN, Setup, pose};
 
 /// The outcome of the enumeration.
 pub(super) struct Enumeration {

@@ -1,7 +1,18 @@
 //! The printed report of the reconstruction and the robot file it writes.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use std::fmt::Write as _;
+
+use anyhow::Result;
+use anyhow::{Context, bail};
+use dynamics::nalgebra::Vector6;
+use dynamics::{Robot, RobotSpec};
+use rayon::prelude::*;
+
+use super::enumerate::Enumeration;
+use super::setup::{
+    Assessment, GRID, L_MAX, L_MIN, PRINTED_FILE, SHOW_RUNNERS_UP, Setup, X0, XF, pose,
+};
+use super::space::PointSet;
 
 pub(super) fn fmt_vec(v: &Vector6<f64>, decimals: usize) -> String {
     let items: Vec<String> = v.iter().map(|x| format!("{x:.decimals$}")).collect();

@@ -315,7 +315,7 @@ mod tests {
     #[test]
     fn fast_jacobian_matches_the_crate_bit_for_bit() {
         let robot = dynamics::Robot::from_file(
-            crate::workspace_root().join("data/robots/chapter-as-printed.json"),
+            crate::paths::workspace_root().join("data/robots/chapter-as-printed.json"),
         )
         .unwrap();
         let spec = robot.spec();

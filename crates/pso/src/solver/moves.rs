@@ -5,7 +5,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
-use crate::RandomDistribution;
+use crate::settings::RandomDistribution;
 
 /// Relative change of the global best, `|prev − cur| / |prev|`; 0 if equal,
 /// `+∞` if `prev` is infinite or zero and `cur` differs.

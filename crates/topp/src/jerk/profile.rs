@@ -6,7 +6,7 @@
 //! by adaptive Gauss–Legendre quadrature of `1/√(ṡ²)` (a polynomial under the root, so
 //! smooth where `ṡ² > 0`) elsewhere; `state_at` inverts it by safeguarded Newton steps.
 
-use crate::{PathState, Solution, Timing};
+use crate::timing::{PathState, Solution, Timing};
 
 /// A jerk-limited timing (see [`crate::jerk::solve`]).
 #[derive(Debug, Clone, PartialEq)]
