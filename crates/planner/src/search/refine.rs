@@ -1,7 +1,9 @@
 //! The local refinement stage after the swarm (issue 9): a small-step CMA-ES
 //! (`crates/cmaes`) from the swarm's best point over the same search box and the same
-//! pseudo-cost, so it can only improve the swarm's result (the best evaluated point is
-//! kept, and the start is one of them).
+//! pseudo-cost. Each run keeps the best point it evaluated (its start is one), but the
+//! stage keeps the lowest refined point that passes the dense check, which may cost more
+//! than a lower one that fails it, and the continuation's first runs price a relaxed
+//! `f_max`: "never worse" holds for one run on its own problem, not for the stage.
 //!
 //! Task option `refine`: `false` (off), absent or `true` (on with [`default_refine`]), or
 //! an object whose keys override those defaults (`{"evaluations": 5000, "sigma": 0.01}`;
