@@ -1,6 +1,6 @@
 //! `cargo xtask between`: the pseudo-cost and the node violations along the straight
 //! segment, in decision space, between two plans of one task. A barrier of violations
-//! between two optima says that no small-step search links them (docs/planner.md,
+//! between two optima says that no small-step search links them (docs/log/planner.md,
 //! "Archive of the swarm").
 
 use std::path::Path;

@@ -326,11 +326,11 @@ fn task_defaults_are_the_chapters() {
     assert_eq!(t.limits.f_max, 2500.0);
     assert_eq!(t.limits.ldot_max, 0.8);
     assert_eq!(t.penalty.weights, [5e5, 5e5, 5e5, 5e4, 5e4]);
-    // The chapter's budget as 80 × 174 (docs/planner.md, "Measuring plan quality").
+    // The chapter's budget as 80 × 174 (docs/log/planner.md, "Measuring plan quality").
     assert_eq!(t.optimizer.particles, 80);
     assert_eq!(t.optimizer.max_iterations, 174);
     assert_eq!(t.optimizer, planner::default_optimizer());
-    // 1 % since the constraint-point rounds (5 % before), docs/planner.md.
+    // 1 % since the constraint-point rounds (5 % before), docs/log/planner.md.
     assert_eq!(t.resolution.node_margin, 0.01);
     assert_eq!(t.resolution.check_samples, 20001);
     assert_eq!(t.search.resolved(&t.timing), planner::SearchBox::Workspace);

@@ -8,7 +8,7 @@ use std::process::Output;
 mod common;
 use common::{assert_success, root, stderr, stewart, summary};
 
-/// The leg jerk limit of the test, m/s³ (the documented example's; docs/planner.md "Jerk
+/// The leg jerk limit of the test, m/s³ (the documented example's; docs/log/planner.md "Jerk
 /// limit" measures its price on the shipped `time` path at +2.5 %).
 const J: f64 = 20.0;
 

@@ -9,7 +9,7 @@
 //! cargo bench -p stewart-planner --bench plan
 //! ```
 //! (The group was named `plan_force_constant_40x350` while the default swarm was the
-//! chapter's 40 × 350; docs/planner.md's older rows use that name.)
+//! chapter's 40 × 350; docs/log/planner.md's older rows use that name.)
 #![allow(missing_docs)]
 
 use std::hint::black_box;

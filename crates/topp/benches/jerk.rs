@@ -24,7 +24,7 @@ use common::problem;
 /// per unit time²; the unlimited optimum takes 1.18 s on 200 intervals, 1.17 s on 1000):
 /// it binds (the jerk-limited time is 4.3 % and 1.9 % above the unlimited one, no final
 /// slow-down), a price like that of `J = 20` m/s³ on the planner's `time` path
-/// (+1.9–2.5 %, docs/planner.md "Jerk limit").
+/// (+1.9–2.5 %, docs/log/planner.md "Jerk limit").
 const JERK: f64 = 20.0;
 
 /// Quantities with a jerk bound: rows `0..LEGS` of every grid point.

@@ -89,7 +89,7 @@ pub(super) fn load(root: &Path, name: &str, quick: bool, seed: Option<u64>) -> R
     } else if default_but_shape {
         // The reproduction runs the chapter's budget, 40 particles × 350 iterations; the
         // planner's default spends about the same evaluations as 80 × 174
-        // (docs/planner.md, "Measuring plan quality"). All 350 iterations, as the
+        // (docs/log/planner.md, "Measuring plan quality"). All 350 iterations, as the
         // chapter's figures: the default stagnation stop is off here.
         task.optimizer.particles = CHAPTER_PARTICLES;
         task.optimizer.max_iterations = CHAPTER_ITERATIONS;

@@ -5,7 +5,7 @@
 //!
 //! A time-optimal plan can pass a pose near a singularity where holding the platform
 //! still would take many times `f_max` and the motion's own inertial forces cancel the
-//! rest almost exactly (docs/planner.md, "How robust a plan's timing is"). It is feasible
+//! rest almost exactly (docs/log/planner.md, "How robust a plan's timing is"). It is feasible
 //! as timed, but a clock 1 % slow breaks `f_max` there. This is the measure of that.
 //!
 //! The forces are affine in `u = 1/κ²`: with `ẋ/κ` and `ẍ/κ²`, each leg force is

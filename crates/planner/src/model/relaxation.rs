@@ -5,7 +5,7 @@
 //! `time-optimal` that grades the wrong way: the best paths pass poses that need 100 kN
 //! and more to hold still (a timing passes them at speed), so the static excess grows
 //! towards them, and a search coming from outside their class is pushed away
-//! (docs/planner.md, "Continuation from a relaxed force limit"). The factor that makes a
+//! (docs/log/planner.md, "Continuation from a relaxed force limit"). The factor that makes a
 //! timing exist falls to 1 at the class's edge.
 
 use crate::base::path_point;

@@ -285,7 +285,7 @@ fn global_restart(
 /// repairable. A feasible plan is worth more than a cheaper infeasible one. (Measured:
 /// `force-constant-step` seed 14 ended with `f_max` broken by 754 N after 8 rounds and
 /// the restart; the rounds from its third candidate end feasible at 61 679, 0.97 % above
-/// the reference best; docs/planner.md.) A plan whose rounds ended feasible and a
+/// the reference best; docs/log/planner.md.) A plan whose rounds ended feasible and a
 /// one-basin plan are untouched, bit for bit. On success the report adds the first
 /// rounds' to the fallback's (as the restart does) and keeps `global_restart`;
 /// `basin_fallback` says what was done (absent when nothing was).
@@ -328,7 +328,7 @@ fn basin_fallback(
 /// (`refined_cost`), the rounds are run from it too, on the problem without points, and
 /// their result replaces the plan's when it ends feasible at a lower pseudo-cost.
 /// (Measured: `force-varied-step` seed 8 kept a 45 313 basin over a 42 919 one that
-/// failed the dense check; with the repair it plans 43 044; docs/planner.md.) At most
+/// failed the dense check; with the repair it plans 43 044; docs/log/planner.md.) At most
 /// one extra rounds run, only when such a candidate exists; a one-basin plan is
 /// untouched. `cheaper_basin` of the report says what was done (absent when nothing
 /// was); when kept, the report adds the first rounds to the new ones.
@@ -383,7 +383,7 @@ fn keep_if_cheaper(
 /// `force-varied`: with a larger polish budget seed 1 lost its whole polish to a
 /// dense-check failure, "The polish through the rounds"; with the rounds as the only
 /// repair the median stayed 0.40 % above the reference, with 4 passes 0.07 %, "Polish
-/// passes", docs/planner.md.) `polish` of the report says what the passes did and
+/// passes", docs/log/planner.md.) `polish` of the report says what the passes did and
 /// `polish_rounds` whether those rounds ran and were kept.
 fn polish_stage(mut rounds: RoundsOutcome) -> Result<RoundsOutcome, pso::PsoError> {
     if !rounds.feasible() {

@@ -21,7 +21,7 @@ use crate::retime::rms_dp::RmsTiming;
 /// interval (with `ṡ` and the path's `l'''`), and the solve bounds it at the interval
 /// ends only. 2 %: on the shipped `time` path at 1000 intervals the rows' largest
 /// finite-difference jerk stayed below the limit with it (`timing.jerk` in
-/// `summary.json`, docs/planner.md).
+/// `summary.json`, docs/log/planner.md).
 pub const JERK_MARGIN: f64 = 0.02;
 
 /// Extra relative tightening of `l̇_max`, `l̈_max`, `f_max` for the jerk-limited solve (on

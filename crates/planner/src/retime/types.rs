@@ -12,7 +12,7 @@ use crate::retime::jerk::JerkReport;
 /// first-order interpolation checks both ends of every interval, and the coefficients'
 /// curvature inside an interval of a 1000-point grid moves a constraint by less than this
 /// (measured: the worst sub-sampled excess without a margin, `interval_check` in
-/// `summary.json`, is reported in docs/planner.md).
+/// `summary.json`, is reported in docs/log/planner.md).
 pub const DEFAULT_RETIME_MARGIN: f64 = 1e-3;
 
 /// Largest `grid` of a re-timing: 10⁶ intervals, about 1 GB of path points and
@@ -33,7 +33,7 @@ pub struct RetimeOptions {
     /// Relative tightening of the rate, acceleration and force limits.
     pub margin: f64,
     /// `κ ≥ 1`: output the optimal timing slowed uniformly, `s(t) = s*(t/κ)` (the mixed
-    /// cost's timing, docs/planner.md); 1 = time-optimal.
+    /// cost's timing, docs/log/planner.md); 1 = time-optimal.
     pub slowdown: f64,
     /// The smooth option: average `ṡ²` over this window in `s` (in `(0, 0.5]`), then slow
     /// down just enough to keep the limits (see `smooth.rs`); `None` = bang-bang optimum.

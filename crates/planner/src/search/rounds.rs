@@ -367,7 +367,7 @@ mod tests {
         let t = task(r#", "search": {"box": "margin"}, "resolution": {"constraint_rounds": 0}"#)
             .unwrap();
         assert_eq!(t.search.resolved(&t.timing), task::SearchBox::Margin);
-        // Defaults (docs/planner.md measures them).
+        // Defaults (docs/log/planner.md measures them).
         let t = task("").unwrap();
         assert_eq!(t.search.resolved(&t.timing), task::SearchBox::Workspace);
         let t = task(r#", "cost": "time", "timing": "time-optimal""#).unwrap();

@@ -116,7 +116,7 @@ fn a_fast_path_past_a_near_singular_pose_breaks_f_max_on_a_clock_a_hair_slow() {
         "{s:?}"
     );
     let k = s.max_slowdown.expect("a bound on the slow-down");
-    // Measured (docs/planner.md): 1 % slower gives 4886 N.
+    // Measured (docs/log/planner.md): 1 % slower gives 4886 N.
     assert!(k > 1.0 && k < 1.01, "{s:?}");
     let b = s.slowdown_bound.expect("where it binds");
     assert!(

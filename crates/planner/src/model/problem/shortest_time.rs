@@ -27,7 +27,7 @@
 //! priced at. The evaluation at the chosen `t_f` scales the `t_f = 1` samples instead of
 //! computing the inverse dynamics a third time.
 //!
-//! It applies under the time cost, the uniform clock and a free time (docs/planner.md,
+//! It applies under the time cost, the uniform clock and a free time (docs/log/planner.md,
 //! "Travel time in closed form").
 
 use dynamics::nalgebra::Vector6;

@@ -287,7 +287,7 @@ const DET_GOLDEN_ITERATIONS: usize = 30;
 /// singularity test of the dense check (`constraints::refine_det`) on the timing grid.
 /// Without it a path may cross a singularity and come back between two grid points,
 /// where its forces peak in an instant no grid point sees, and price as fast
-/// (`time-optimal.json` seed 6 refined to such a path at 2.27 s; docs/planner.md, "The
+/// (`time-optimal.json` seed 6 refined to such a path at 2.27 s; docs/log/planner.md, "The
 /// singularity test between the timing grid's points").
 fn det_dips(problem: &Problem, path: &spline::RestToRestSpline, ts: &[f64], vals: &[f64]) -> bool {
     let mut p = vec![0.0; problem.dim()];

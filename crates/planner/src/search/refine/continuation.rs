@@ -6,12 +6,12 @@
 //! feasible part of their class is a thin sheet beside a cliff of the penalty, and a
 //! refinement from outside it rarely lands on it. With `f_max` raised by
 //! `f_max_factor` the class is wide, and its relaxed optimum lies just beside the
-//! feasible sheet (docs/planner.md, "Continuation from a relaxed force limit"). A short
+//! feasible sheet (docs/log/planner.md, "Continuation from a relaxed force limit"). A short
 //! run on the task itself then only has to step onto it, which the penalty of a path
 //! with no timing guides (`model/relaxation.rs`). With `swarm_f_max_factor` the swarms
 //! that find the basins price a relaxed limit too (`search/global.rs`): where the swarms'
 //! bests under the task's limit all lie outside the fast class, no refinement from them
-//! reaches it (docs/planner.md, "Relaxed swarms").
+//! reaches it (docs/log/planner.md, "Relaxed swarms").
 
 /// The indices of the `n` lowest of `costs` (ties: the earlier), lowest first.
 pub(super) fn lowest(costs: &[f64], n: usize) -> Vec<usize> {

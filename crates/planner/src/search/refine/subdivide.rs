@@ -4,7 +4,7 @@
 //! spaced instants inside each Simpson interval (as constraint points, at
 //! `resolution.point_margin`), so the CMA-ES finds the optimum of the better-resolved
 //! problem instead of leaving a between-node peak to the constraint-point rounds, whose
-//! short local swarm repairs it at a cost (docs/planner.md, "Subdivided refinement").
+//! short local swarm repairs it at a cost (docs/log/planner.md, "Subdivided refinement").
 //!
 //! Under the uniform clock only: under `"timing": "time-optimal"` every point would join
 //! every candidate's timing grid, and the rounds there work from the final timing.
