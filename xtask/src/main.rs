@@ -16,6 +16,7 @@ mod layers;
 mod paths;
 mod pso_compare;
 mod quality;
+mod schema;
 mod signs;
 
 /// Reproduction tasks for the Stewart–Gough planner chapter.
@@ -92,6 +93,14 @@ enum Task {
         #[arg(long)]
         graph: bool,
     },
+    /// Write the JSON Schemas of the task file and the robot file
+    /// (`data/schema/task.schema.json`, `data/schema/robot.schema.json`) from the types.
+    Schema {
+        /// Write nothing; exit non-zero when a committed schema differs from the generated
+        /// one (for CI).
+        #[arg(long)]
+        check: bool,
+    },
     /// Run the PSO comparison example of `stewart-pso` (a child `cargo run --release`).
     PsoCompare {
         /// Pass `--quick` to the example.
@@ -142,6 +151,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
         Task::Signs { check } => signs::run(check),
+        Task::Schema { check } => schema::run(check),
         Task::PsoCompare { quick } => pso_compare::run(quick),
         Task::Layers { crates, graph } => layers::run(&layers::Options { crates, graph }),
         Task::Between { task, a, b, steps } => {

@@ -27,12 +27,13 @@
 //!   symmetric in the sign of `f v`), or a tabulated force–speed curve instead;
 //! - thermal rating: the RMS of `f` over a motion within `continuous_force`.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Actuator data as written in a robot file: every field optional, so that
 /// `legs[i].actuator` can override the shared `actuator` field by field
 /// ([`ActuatorSpec::over`]). SI units at the leg.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorSpec {
     /// `k_f`, N/A: leg force per ampere of winding current (required).

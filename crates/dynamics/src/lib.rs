@@ -35,7 +35,7 @@
 //! |---|---|---|
 //! | 1 | `error`, `json` | [`DynamicsError`], [`RobotError`] and the finite checks; the JSON readers that say where a file is wrong |
 //! | 2 | `spec` | the robot file's serde types: [`RobotSpec`] and its parts, [`LegSpin`], the joint specs |
-//! | 3 | `joints`, `validate`, `actuation` | a spec's pieces validated: the joints and their screens, the physical bounds, one actuator per leg |
+//! | 3 | `joints`, `validate`, `actuation`, `schema` | a spec's pieces validated: the joints and their screens, the physical bounds, one actuator per leg; the robot file's JSON Schema ([`robot_schema`]) |
 //! | 4 | `robot` | the validated [`Robot`] built from a spec by the layers below |
 //! | 5 | `kinematics` | [`Kinematics`] of a pose (leg vectors, frames, `Jacob`), joint angles, leg motion |
 //! | 6 | `bodies`, `interference` | the 13 bodies at a pose; leg capsules and clearances |
@@ -52,6 +52,7 @@ mod kinematics;
 mod model;
 mod path_point;
 mod robot;
+mod schema;
 mod simulate;
 mod spec;
 mod validate;
@@ -74,6 +75,7 @@ pub use kinematics::{DEFAULT_SINGULARITY_RCOND, Kinematics, LegGeometry};
 pub use model::{InverseDynamics, TaskSpaceDynamics};
 pub use path_point::PathPointDynamics;
 pub use robot::{Leg, Robot, Segment};
+pub use schema::robot_schema;
 pub use simulate::{State, rk4_step, simulate};
 pub use spec::{
     BaseJointSpec, InertiaSpec, LegSpec, LegSpin, PlatformJointSpec, PlatformSpec, RobotSpec,

@@ -7,6 +7,9 @@
 //! robot file (but the actuator crate's `ActuatorSpec`) is here.
 
 use nalgebra::{Matrix3, Vector3};
+use std::borrow::Cow;
+
+use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::{Deserialize, Serialize};
 
 use crate::json::{exact, exact_points};
@@ -21,6 +24,23 @@ pub enum InertiaSpec {
     Full([[f64; 3]; 3]),
 }
 
+/// `[Ixx, Iyy, Izz]` or a 3×3 matrix, as [`InertiaSpec`]'s `TryFrom<Value>` reads.
+impl JsonSchema for InertiaSpec {
+    fn schema_name() -> Cow<'static, str> {
+        "InertiaSpec".into()
+    }
+
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "Principal moments [Ixx, Iyy, Izz] or a full symmetric 3×3 matrix (rows), kg·m².",
+            "anyOf": [
+                generator.subschema_for::<[f64; 3]>(),
+                generator.subschema_for::<[[f64; 3]; 3]>(),
+            ],
+        })
+    }
+}
+
 impl InertiaSpec {
     pub(crate) fn matrix(&self) -> Matrix3<f64> {
         match self {
@@ -31,7 +51,7 @@ impl InertiaSpec {
 }
 
 /// The moving platform: mass (kg) and inertia about its centre of gravity in the B frame.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformSpec {
     /// Mass, kg.
@@ -41,13 +61,14 @@ pub struct PlatformSpec {
 }
 
 /// The lower (fixed) segment of a leg.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentSpec {
     /// Mass, kg.
     pub mass: f64,
     /// Centre of gravity from the base (universal) joint, leg frame, m.
     #[serde(deserialize_with = "exact")]
+    #[schemars(with = "[f64; 3]")]
     pub com: [f64; 3],
     /// Inertia about its centre of gravity, leg frame, kg·m².
     pub inertia: InertiaSpec,
@@ -61,13 +82,14 @@ pub struct SegmentSpec {
 }
 
 /// The upper (sliding) segment of a leg.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct UpperSegmentSpec {
     /// Mass, kg.
     pub mass: f64,
     /// Centre of gravity from the segment's own origin `A_i2`, leg frame, m.
     #[serde(deserialize_with = "exact")]
+    #[schemars(with = "[f64; 3]")]
     pub com: [f64; 3],
     /// Inertia about its centre of gravity, leg frame, kg·m².
     pub inertia: InertiaSpec,
@@ -79,7 +101,7 @@ pub struct UpperSegmentSpec {
 }
 
 /// One leg in a file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LegSpec {
     /// Lower segment (segment 1).
@@ -100,7 +122,7 @@ pub struct LegSpec {
 }
 
 /// A robot file, as written in JSON (see the README for the format).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     /// Optional human-readable name.
@@ -108,10 +130,12 @@ pub struct RobotSpec {
     pub name: Option<String>,
     /// Base joint centres `a_i` in the N frame, m (six).
     #[serde(deserialize_with = "exact_points")]
+    #[schemars(with = "Vec<[f64; 3]>")]
     pub base_points: Vec<[f64; 3]>,
     /// Platform joint centres `b_i` in the B frame (origin at the platform's centre of
     /// gravity), m (six).
     #[serde(deserialize_with = "exact_points")]
+    #[schemars(with = "Vec<[f64; 3]>")]
     pub platform_points: Vec<[f64; 3]>,
     /// The moving platform.
     pub platform: PlatformSpec,
@@ -119,6 +143,7 @@ pub struct RobotSpec {
     pub legs: Vec<LegSpec>,
     /// Gravity vector in the N frame, m/s².
     #[serde(deserialize_with = "exact")]
+    #[schemars(with = "[f64; 3]")]
     pub gravity: [f64; 3],
     /// How the legs' spin about their own axes is modelled; default
     /// `"universal_joint"` (exact), `"neglected"` is the chapter's Eq. 7.
@@ -131,7 +156,7 @@ pub struct RobotSpec {
 }
 
 /// How the legs' rotation about their own axes is modelled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum LegSpin {
     /// Exact: each leg frame `R_i = Rz(α) Ry(β)` of the universal joint turns with its
@@ -152,7 +177,7 @@ impl LegSpin {
 }
 
 /// The base universal joint of a leg in a robot file (every key optional).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BaseJointSpec {
     /// Unit vector in N: the joint's fixed first axis. Default `[0, 0, 1]`.
@@ -172,7 +197,7 @@ pub struct BaseJointSpec {
 }
 
 /// The platform spherical joint of a leg in a robot file.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformJointSpec {
     /// Unit vector in B: the leg's direction (base → platform joint) seen in the platform

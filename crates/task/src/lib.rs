@@ -21,7 +21,7 @@
 //! | `fields` | serde helpers of single fields (a pose of six numbers, five weights) |
 //! | `optimizer`, `refine`, `timing`, `search` | the sections `optimizer`, `refine`, `timing`, `search`, their defaults and own checks |
 //! | `task` | [`Task`] and its other sections (time, orientation, cost, energy, limits, penalty, resolution) |
-//! | `sanity` | magnitudes that make physical sense; memory and work estimated before planning |
+//! | `sanity`, `schema` | magnitudes that make physical sense; memory and work estimated before planning; the file's JSON Schema ([`schema()`]) |
 //! | `load` | [`Task::from_file`], [`Task::validate`] |
 
 mod error;
@@ -30,21 +30,23 @@ mod load;
 mod optimizer;
 mod refine;
 mod sanity;
+mod schema;
 mod search;
 mod task;
 mod timing;
 
 pub use error::{TaskError, invalid};
 pub use optimizer::{
-    Archive, BoundHandling, DEFAULT_ITERATIONS, DEFAULT_PARTICLES, DEFAULT_STALL,
-    InitialVelocity, MAX_ARCHIVE, RandomDistribution, Stall, SwarmSettings, Topology,
-    VelocityClamp, Variant, default_optimizer,
+    Archive, BoundHandling, DEFAULT_ITERATIONS, DEFAULT_PARTICLES, DEFAULT_STALL, InitialVelocity,
+    MAX_ARCHIVE, RandomDistribution, Stall, SwarmSettings, Topology, Variant, VelocityClamp,
+    default_optimizer,
 };
 pub use refine::{DEFAULT_REFINE_EVALUATIONS, RefineSettings, RefineSpec, default_refine};
 pub use sanity::{
     MAX_ABS_ANGLE, MAX_ABS_POSITION, MAX_TIME, MEMORY_LIMIT_BYTES, MIN_TIME, SAMPLE_BYTES,
     SizeEstimate, WORK_LIMIT_EVALUATIONS,
 };
+pub use schema::schema;
 pub use search::{
     ContinuationSpec, DEFAULT_BASINS, DEFAULT_CONTINUATION_RUNS, DEFAULT_CONTINUATION_SIGMA,
     DEFAULT_POLISH_PASSES, MAX_BASINS, MAX_EXTRA_SIGMAS, MAX_F_MAX_FACTOR, MAX_POLISH_PASSES,

@@ -280,11 +280,7 @@ impl Task {
         if let Some(c) = &s.continuation {
             c.validate(!matches!(self.refine, RefineSpec::Off))?;
         }
-        count_within(
-            "search.polish_passes",
-            s.polish_passes,
-            MAX_POLISH_PASSES,
-        )?;
+        count_within("search.polish_passes", s.polish_passes, MAX_POLISH_PASSES)?;
         if let Some(a) = self.optimizer.archive
             && a.capacity > MAX_ARCHIVE
         {
@@ -293,8 +289,7 @@ impl Task {
                 format!(
                     "must be at most {} (only the first search.basins members are refined), \
                      got {}",
-                    MAX_ARCHIVE,
-                    a.capacity
+                    MAX_ARCHIVE, a.capacity
                 ),
             ));
         }

@@ -8,6 +8,7 @@
 //! their JSON forms and their error messages are those `pso::Settings` had when it was the
 //! format.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Particles of the default swarm: twice the chapter's 40. With the evaluations held
@@ -37,7 +38,7 @@ pub const MAX_ARCHIVE: usize = 1024;
 /// `optimizer`: the particle swarm of the global stage (the chapter's Eqs. 32–33 and the
 /// variants the planner offers). Keys left out keep [`default_optimizer`]'s values; unknown
 /// keys are refused.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SwarmSettings {
     /// Swarm size (≥ 1).
@@ -142,7 +143,7 @@ where
 /// `optimizer.stall`: stop when the relative improvement of the global best,
 /// `(g(t−1) − g(t)) / |g(t−1)|`, stays below `tolerance` for `iterations` consecutive
 /// iterations.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Stall {
     /// Consecutive stagnant iterations that stop the run (≥ 1).
@@ -152,7 +153,7 @@ pub struct Stall {
 }
 
 /// `optimizer.variant`: the velocity update rule (docs/pso.md has the equations).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Variant {
     /// The chapter's Eqs. 32–33: no inertia, `c1 = c2 = 1.5`.
@@ -186,7 +187,7 @@ pub enum Variant {
 }
 
 /// `optimizer.topology`: whose personal best enters a particle's social term.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Topology {
     /// Every particle is informed by the swarm's best (gbest).
@@ -206,7 +207,7 @@ pub enum Topology {
 }
 
 /// `optimizer.velocity_clamp`: per-dimension velocity limit.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum VelocityClamp {
     /// No limit.
@@ -218,7 +219,7 @@ pub enum VelocityClamp {
 }
 
 /// `optimizer.initial_velocity`: how the initial velocities are drawn.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum InitialVelocity {
     /// All zero.
@@ -231,7 +232,7 @@ pub enum InitialVelocity {
 }
 
 /// `optimizer.random`: distribution of the random factors of the velocity update.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum RandomDistribution {
     /// `U[0, 1)`.
@@ -244,7 +245,7 @@ pub enum RandomDistribution {
 }
 
 /// `optimizer.bound_handling`: what happens to a particle that leaves the box.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum BoundHandling {
     /// Put it on the wall and stop that velocity component.
@@ -255,7 +256,7 @@ pub enum BoundHandling {
 }
 
 /// `optimizer.archive`: keep distinct good points visited during the run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Archive {
     /// Most points kept (≥ 1).

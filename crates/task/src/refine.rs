@@ -6,6 +6,9 @@
 //! [`RefineSettings`] is the file format; the planner maps it onto the generic
 //! `cmaes::Settings`, so a change inside the optimiser does not change the format.
 
+use std::borrow::Cow;
+
+use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{TaskError, invalid};
@@ -34,7 +37,7 @@ impl Default for RefineSpec {
 
 /// `refine` as an object: the CMA-ES of the refinement. Every step size and tolerance is
 /// relative to the box width of the decision vector.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct RefineSettings {
     /// Objective evaluations per run, the start's included (≥ 1).
@@ -79,6 +82,23 @@ pub fn default_refine() -> RefineSettings {
     }
 }
 
+/// `false`, `true` or a [`RefineSettings`] object, as [`RefineSpec`]'s `Deserialize` reads.
+impl JsonSchema for RefineSpec {
+    fn schema_name() -> Cow<'static, str> {
+        "RefineSpec".into()
+    }
+
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "`false`: no refinement; `true`: the default one; an object: keys over the defaults.",
+            "anyOf": [
+                { "type": "boolean" },
+                generator.subschema_for::<RefineSettings>(),
+            ],
+        })
+    }
+}
+
 impl Serialize for RefineSpec {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         match self {
@@ -118,7 +138,8 @@ impl RefineSettings {
     /// # Errors
     /// [`TaskError::Invalid`] naming the first offending field.
     pub fn validate(&self) -> Result<(), TaskError> {
-        let bad = |setting: &str, problem: String| Err(invalid(&format!("refine.{setting}"), problem));
+        let bad =
+            |setting: &str, problem: String| Err(invalid(&format!("refine.{setting}"), problem));
         if self.evaluations == 0 {
             return bad("evaluations", "must be at least 1".into());
         }

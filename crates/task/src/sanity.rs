@@ -132,10 +132,9 @@ impl SizeEstimate {
             (Some(c), RefineSpec::On(r)) => c.budget(r.evaluations),
             _ => 0.0,
         };
-        let refinements = t.refine.budget()
-            * t.search.basins as f64
-            * (1 + t.search.extra_sigmas.len()) as f64
-            + continued;
+        let refinements =
+            t.refine.budget() * t.search.basins as f64 * (1 + t.search.extra_sigmas.len()) as f64
+                + continued;
         evaluations += refinements;
         // The subdivided refinement (when it runs) prices every limit at
         // `refine_subdivision − 1` extra instants per Simpson interval: in node
@@ -176,8 +175,7 @@ impl SizeEstimate {
                 + samples
                 + output
                 + t.resolution.constraint_rounds as f64
-                    * ((REOPT_PARTICLES * (REOPT_ITERATIONS + 1)) as f64 * nodes
-                        + samples),
+                    * ((REOPT_PARTICLES * (REOPT_ITERATIONS + 1)) as f64 * nodes + samples),
             polish_evaluations: polish,
         }
     }

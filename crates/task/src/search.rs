@@ -3,6 +3,7 @@
 //! continuation, the closed-form travel time). Every key has a default; the shipped
 //! tasks that set one say why in docs/decisions.md.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{TaskError, invalid};
@@ -10,7 +11,7 @@ use crate::fields::{is_one_usize, is_true, is_zero, is_zero_usize};
 use crate::timing::TimingSpec;
 
 /// Search box of the free control points.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SearchSpec {
     /// How the box is made: from the reachable workspace or by widening the box spanned
@@ -89,7 +90,6 @@ pub struct SearchSpec {
     pub closed_form_time: bool,
 }
 
-
 /// Default `search.basins`: 4. Measured against 1 and 2 on ten tasks, seeds 1–10
 /// (docs/log/planner.md, "Multi-basin refinement"): no median rose, `time`'s fell from 0.73 %
 /// to 0.23 % above the reference and `mixed-0.6`'s from 0.40 % to 0.19 %; 2 basins gave
@@ -154,7 +154,7 @@ impl SearchSpec {
 }
 
 /// `search.box`: where the box of the free control points comes from.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum SearchBox {
     /// The bounding box of the positions (and angles) where every leg length is within
@@ -176,7 +176,7 @@ pub const DEFAULT_CONTINUATION_RUNS: usize = 4;
 pub const DEFAULT_CONTINUATION_SIGMA: f64 = 0.01;
 
 /// `search.continuation` (absent = off).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ContinuationSpec {
     /// Factor on `limits.f_max` of the first stage: every basin and step is refined on
@@ -236,8 +236,7 @@ impl ContinuationSpec {
                 &field("runs"),
                 format!(
                     "must be in 1..={} (each is a refinement run of its own), got {}",
-                    MAX_BASINS,
-                    self.runs
+                    MAX_BASINS, self.runs
                 ),
             ));
         }

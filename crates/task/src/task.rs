@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use schemars::{JsonSchema, Schema};
 use serde::{Deserialize, Serialize};
 
 use crate::fields::{is_zero_f64, pose, weights};
@@ -14,16 +15,18 @@ use crate::timing::TimingSpec;
 
 /// A planning task, as read from JSON. Every field but `robot`, `start` and `goal` has a
 /// default; unknown keys are rejected.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Task {
     /// Robot file, relative to the task file's directory (or absolute).
     pub robot: PathBuf,
     /// Start pose `x_0 = [px, py, pz, ψ, θ, φ]` (m, rad).
     #[serde(deserialize_with = "pose")]
+    #[schemars(with = "[f64; 6]")]
     pub start: [f64; 6],
     /// Goal pose `x_f`.
     #[serde(deserialize_with = "pose")]
+    #[schemars(with = "[f64; 6]")]
     pub goal: [f64; 6],
     /// Travel time: fixed, or free within bounds (a decision variable).
     #[serde(default)]
@@ -61,6 +64,7 @@ pub struct Task {
         default = "default_optimizer",
         deserialize_with = "optimizer_over_defaults"
     )]
+    #[schemars(with = "SwarmSettings")]
     pub optimizer: SwarmSettings,
     /// Random seed of the optimiser.
     #[serde(default)]
@@ -80,7 +84,7 @@ fn default_control_points() -> usize {
 }
 
 /// Travel time `t_f − t_0` (with `t_0 = 0`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum TimeSpec {
     /// Fixed travel time, s.
@@ -101,7 +105,7 @@ impl Default for TimeSpec {
 }
 
 /// Orientation of the platform along the path.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Orientation {
     /// Constant orientation (start and goal must have the same angles): the free control
@@ -113,7 +117,7 @@ pub enum Orientation {
 }
 
 /// The cost to minimise.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum CostSpec {
     /// Minimum actuating force `∫ Σ|f_i| dt` (Eq. 18), N·s.
@@ -134,8 +138,9 @@ pub enum CostSpec {
 }
 
 /// Which energy the energy and mixed costs use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
+#[schemars(transform = with_actuator_alias)]
 pub enum EnergyDefinition {
     /// Electrical energy drawn by the actuators, `∫ Σ (P_mech + P_copper + P_friction) dt`
     /// with the regeneration rule per leg (needs actuator data in the robot file; the
@@ -150,8 +155,21 @@ pub enum EnergyDefinition {
     Literal,
 }
 
+/// Adds the old name `"actuator"` of `"mechanical"` to [`EnergyDefinition`]'s schema: serde
+/// accepts it (`alias`), which the derive does not see.
+fn with_actuator_alias(schema: &mut Schema) {
+    if let Some(serde_json::Value::Array(names)) = schema.get_mut("oneOf") {
+        names.push(serde_json::json!({
+            "const": "actuator",
+            "description": "The old name of `\"mechanical\"`.",
+            "type": "string",
+            "deprecated": true,
+        }));
+    }
+}
+
 /// Which length the length limits bound.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum LengthMeasure {
     /// The whole leg `l_i = l_i1 + l_i2`.
@@ -162,7 +180,7 @@ pub enum LengthMeasure {
 }
 
 /// Limits (Eqs. 22–25). Defaults are the chapter's.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Limits {
     /// `l_min`, m.
@@ -200,7 +218,7 @@ impl Default for Limits {
 }
 
 /// Penalty style.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PenaltyStyle {
     /// The chapter's `w · TRUE(violated)` per segment, leg and constraint.
@@ -212,7 +230,7 @@ pub enum PenaltyStyle {
 }
 
 /// Penalty weights and style (Eq. 31).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PenaltySpec {
     /// Style.
@@ -220,6 +238,7 @@ pub struct PenaltySpec {
     /// Weights `w_1..w_5` for `l_min`, `l_max`, `l̇_max`, `l̈_max`, `f_max`. Chapter:
     /// `5e5, 5e5, 5e5, 5e4, 5e4`.
     #[serde(deserialize_with = "weights")]
+    #[schemars(with = "[f64; 5]")]
     pub weights: [f64; 5],
 }
 
@@ -233,7 +252,7 @@ impl Default for PenaltySpec {
 }
 
 /// Resolution of the integrals and of the post-check.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Resolution {
     /// Simpson intervals per spline segment (even, ≥ 2).
@@ -297,7 +316,6 @@ pub const DEFAULT_REFINE_SUBDIVISION: usize = 1;
 pub const MAX_REFINE_SUBDIVISION: usize = 16;
 /// Default `resolution.point_margin` (measured in docs/log/planner.md).
 pub const DEFAULT_POINT_MARGIN: f64 = 0.005;
-
 
 /// Largest `limits.clock_tolerance`: a clock twice as slow or fast. Beyond it the
 /// tolerance asks more of a path than an error of the clock (plan a slower task).

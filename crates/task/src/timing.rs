@@ -3,6 +3,9 @@
 //! ([`TimeOptimalOptions`]). The checks that need the rest of the task (which costs the
 //! option serves) are in [`Task::validate`](crate::Task::validate).
 
+use std::borrow::Cow;
+
+use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::{Deserialize, Serialize};
 
 use crate::fields::is_false;
@@ -29,7 +32,7 @@ pub enum TimingSpec {
 }
 
 /// Options of `{"time-optimal": {...}}`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct TimeOptimalOptions {
     /// Grid intervals for each candidate inside the swarm.
@@ -63,7 +66,7 @@ pub struct TimeOptimalOptions {
 }
 
 /// How the swarm prices the RMS (thermal) rating under the time cost.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum SwarmRms {
     /// The pure time-optimal `T*`, with the RMS excess of that timing as a penalty.
@@ -100,6 +103,29 @@ impl Default for TimeOptimalOptions {
             rms_levels: 0,
             dominate_uniform: false,
         }
+    }
+}
+
+/// `"uniform"`, `"time-optimal"` or `{"time-optimal": {..}}`, as [`TimingSpec`]'s
+/// `Deserialize` reads.
+impl JsonSchema for TimingSpec {
+    fn schema_name() -> Cow<'static, str> {
+        "TimingSpec".into()
+    }
+
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "`\"uniform\"` (t = s·t_f), `\"time-optimal\"` (its default options) or `{\"time-optimal\": {..}}`.",
+            "oneOf": [
+                { "type": "string", "enum": ["uniform", "time-optimal"] },
+                {
+                    "type": "object",
+                    "properties": { "time-optimal": generator.subschema_for::<TimeOptimalOptions>() },
+                    "required": ["time-optimal"],
+                    "additionalProperties": false,
+                },
+            ],
+        })
     }
 }
 
