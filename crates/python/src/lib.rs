@@ -15,8 +15,8 @@
 //! - `json`: Python objects to JSON values and back, and the task/robot loaders that
 //!   name the field of a bad value.
 //!
-//! Errors arrive in Python as [`TaskError`], [`RobotError`], [`DynamicsError`] or [`RetimeError`], all
-//! subclasses of [`StewartError`] (a `ValueError`); unreadable files raise `OSError`.
+//! Errors arrive in Python as `TaskError`, `RobotError`, `DynamicsError` or `RetimeError`, all
+//! subclasses of `StewartError` (a `ValueError`); unreadable files raise `OSError`.
 
 use pyo3::prelude::*;
 

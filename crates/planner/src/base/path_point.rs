@@ -29,7 +29,7 @@ pub(crate) const TOLERANCE_CONSTRAINTS: usize = 18;
 
 /// Whether constraint `k` of a grid point's block is a force limit: `f_1..f_6`, and under a
 /// clock tolerance the forces on the slower and the faster clock (the layout of
-/// [`push_constraints`], named by [`constraint_name`]).
+/// [`push_constraints`](crate::model::problem::path::push_constraints), named by [`constraint_name`]).
 pub(crate) fn is_force_constraint(k: usize) -> bool {
     (6..24).contains(&k)
 }

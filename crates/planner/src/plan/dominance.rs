@@ -10,11 +10,11 @@
 //!    option, same seed and settings, in the same search box);
 //! 2. plans it again under the option from that plan's decision (particle 0), with the
 //!    mixed cost plus a graded penalty for a travel time or an energy above the first
-//!    plan's (the swarm's estimates of both, [`price`]);
+//!    plan's (the swarm's estimates of both, [`price`](crate::model::problem::price::price));
 //! 3. times the second plan's final path with the candidates of the mixed cost (uniform
 //!    clock, slowed optimum, mixed-cost optimum), preferring those no worse than the
 //!    first plan on their dense rows; where none is, the mixed-cost programme again with
-//!    less weight on time (bisected over [`BISECTION_STEPS`] steps, the cheapest
+//!    less weight on time (bisected over [`BISECTION_STEPS`](crate::model::problem::price::BISECTION_STEPS) steps, the cheapest
 //!    dominating member kept), as the bound in energy is what a high μ presses against;
 //! 4. keeps the second plan if it passes the dense check with a travel time and an energy
 //!    no greater than the first plan's; otherwise the first plan.

@@ -26,7 +26,7 @@ use crate::search::stage::{Progress, Runner, Stage, StageName};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-/// [`plan_with_stop`] with `guess` as the swarm's particle 0 (the straight line, or
+/// [`plan_with_stop`](crate::plan::plan_with_stop) with `guess` as the swarm's particle 0 (the straight line, or
 /// under `dominate_uniform` the uniform-clock plan's decision).
 pub(crate) fn plan_from(
     problem: &Problem,

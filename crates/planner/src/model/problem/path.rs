@@ -47,7 +47,7 @@ pub(crate) fn path_point(
     path_point_with_kinematics(problem, path, s, buf, &mut dynamics::Kinematics::default())
 }
 
-/// [`path_point`] that also hands back the kinematics at the pose in `kin` (for the
+/// [`path_point()`] that also hands back the kinematics at the pose in `kin` (for the
 /// machine limits, without computing them again).
 pub(crate) fn path_point_with_kinematics(
     problem: &Problem,

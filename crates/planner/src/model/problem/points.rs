@@ -7,7 +7,7 @@
 //!   the same penalties as at the Simpson nodes, tightened by `resolution.point_margin`
 //!   instead of `node_margin`. They are not integration nodes: the cost is unchanged.
 //!   [`point_penalty`] is what [`Problem::evaluate`] adds for them.
-//! - [`violating_instants_with`]: from a dense check, the instants of the worst violations
+//! - [`violating_instants_with`](crate::check::instants::violating_instants_with): from a dense check, the instants of the worst violations
 //!   (local maxima per limit and leg), which the rounds of [`crate::search::rounds`] add as
 //!   constraint points.
 //! - [`refine_det`]: `det(Jacob)` along the path on `check_samples` points, each local

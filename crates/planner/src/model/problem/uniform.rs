@@ -1,6 +1,6 @@
 //! The pseudo-cost at the Simpson nodes under the uniform clock (Eq. 31): inverse
 //! dynamics per node, the integrals of the costs, and the penalties of Eqs. 22–25 and
-//! of the machine limits by one rule ([`penalty`]).
+//! of the machine limits by one rule ([`penalty`](crate::base::penalty::penalty)).
 
 use spline::GridSamples;
 use task::{CostSpec, EnergyDefinition, LengthMeasure};
