@@ -1,3 +1,8 @@
+//! Tests of the re-timing on one fixture path (`time_problem`, `curved`): the coefficients,
+//! the dense and interval checks, the options, the summaries, the RMS and jerk stages.
+//! One file of ~620 lines because they share that fixture; the RMS family's own tests are
+//! in `rms_tests.rs`.
+
 use super::*;
 use crate::model::problem::Problem;
 use crate::model::problem::path::{path_of, path_point};

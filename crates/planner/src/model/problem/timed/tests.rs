@@ -1,3 +1,7 @@
+//! Tests of the time-optimal timing: the evaluation of a candidate under it (this module)
+//! and the final timing it leads to (`retime/final_plan.rs`). One file of ~620 lines because
+//! every test runs on the same fixture task and planned path (`problem`, `time_plan_path`).
+
 use super::*;
 use crate::retime::final_plan::{
     Clock, DENSE_SLOWDOWN_AIM, dense_cost, dense_energy, final_rows, mixed_timing, rate_overshoot,
