@@ -1,7 +1,7 @@
 //! The task-space dynamics: `M_p`, `D_p`, `G_p` (Eq. 12, Appendix), the allocation-free
 //! inverse dynamics (Eq. 13) with its unrolled LU solve, forward dynamics, potential energy.
-//! (~610 lines: the three matrices and the inverse dynamics share one walk over the legs
-//! and are kept together so that the allocation-free path reads in one place.)
+//! (~610 lines, with its test of the unrolled LU: the inverse dynamics and `M_p`, `D_p`,
+//! `G_p` share the legs' inertia helper `leg_inertia` and are kept in one `impl Robot`.)
 
 use geometry::skew;
 use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix, Vector3, Vector4, Vector6};
