@@ -12,6 +12,19 @@
 //!
 //! The `stewart` binary is the command-line front end; only it reads and writes files
 //! (besides [`Task::from_file`] and the robot loader).
+//!
+//! Modules, bottom to top (each imports only from its own layer and those below it;
+//! `cargo xtask layers` checks it against `[package.metadata.layers]` in `Cargo.toml`;
+//! the files of each and their invariants are in `docs/ARCHITECTURE.md`):
+//!
+//! | layer | holds |
+//! |---|---|
+//! | `base` | leaf types: trajectory rows, atomic writes, errors, the penalty rule, worst values, path points, the optimisers' settings |
+//! | `model` | the planning problem and its objective; machine, actuator and workspace limits |
+//! | `check` | the dense post-check, time scaling, the instants of the worst violations |
+//! | `retime` | TOPP re-timing and the final timing of a plan |
+//! | `search` | the swarms, refinement, rounds, and the runner every stage goes through |
+//! | `plan` | the pipeline of stages, `dominate_uniform`, the plan and its summary |
 
 mod base;
 mod check;
