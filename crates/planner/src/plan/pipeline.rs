@@ -56,14 +56,14 @@ pub(crate) fn plan_from(
     // Continuous-feasibility stage (search/rounds.rs): constraint-point rounds from the refined
     // point, then the repairs. `best` is the final decision vector.
     let refined_cost = problem.evaluate(&refined).pseudo_cost;
-    let Some(mut rounds) = runner.run(Step(StageName::Rounds, |_: &mut Runner<'_>| {
+    let Some(mut rounds) = runner.run(Step(StageName::Rounds, || {
         Ok(rounds::constraint_rounds(problem, refined))
     }))?
     else {
         return Ok(None);
     };
     if restart_needed(&rounds) {
-        let Some(r) = runner.run(Step(StageName::GlobalRestart, |_: &mut Runner<'_>| {
+        let Some(r) = runner.run(Step(StageName::GlobalRestart, || {
             global_restart(&settings, rounds)
         }))?
         else {
@@ -71,28 +71,23 @@ pub(crate) fn plan_from(
         };
         rounds = r;
     }
-    let Some(rounds) = runner.run(Step(StageName::BasinFallback, |_: &mut Runner<'_>| {
+    let Some(rounds) = runner.run(Step(StageName::BasinFallback, || {
         Ok(basin_fallback(problem, rounds, &alternatives))
     }))?
     else {
         return Ok(None);
     };
-    let Some(rounds) = runner.run(Step(StageName::CheaperBasin, |_: &mut Runner<'_>| {
+    let Some(rounds) = runner.run(Step(StageName::CheaperBasin, || {
         Ok(cheaper_basin(problem, rounds, &alternatives, refined_cost))
     }))?
     else {
         return Ok(None);
     };
-    let Some(rounds) = runner.run(Step(StageName::Polish, |_: &mut Runner<'_>| {
-        polish_stage(rounds)
-    }))?
-    else {
+    let Some(rounds) = runner.run(Step(StageName::Polish, || polish_stage(rounds)))? else {
         return Ok(None);
     };
-    let Some((rounds, rows, check, timing, output_samples)) = runner
-        .run(Step(StageName::FinalTiming, |_: &mut Runner<'_>| {
-            Ok(final_timing(rounds))
-        }))?
+    let Some((rounds, rows, check, timing, output_samples)) =
+        runner.run(Step(StageName::FinalTiming, || Ok(final_timing(rounds))))?
     else {
         return Ok(None);
     };
@@ -135,16 +130,17 @@ pub(crate) fn plan_from(
     }))
 }
 
-/// A stage of the pipeline that is one call: its name and the call.
+/// A stage of the pipeline that is one call, which neither polls the stop flag nor
+/// reports progress itself: its name and the call.
 struct Step<F>(StageName, F);
 
-impl<T, F: FnOnce(&mut Runner<'_>) -> Result<T, pso::PsoError>> Stage for Step<F> {
+impl<T, F: FnOnce() -> Result<T, pso::PsoError>> Stage for Step<F> {
     type Output = T;
     fn name(&self) -> StageName {
         self.0
     }
-    fn run(self, runner: &mut Runner<'_>) -> Result<T, pso::PsoError> {
-        (self.1)(runner)
+    fn run(self, _: &mut Runner<'_>) -> Result<T, pso::PsoError> {
+        (self.1)()
     }
 }
 
