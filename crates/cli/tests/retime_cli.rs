@@ -239,6 +239,11 @@ fn time_optimal_task_plans_the_path_for_its_best_timing() {
     assert_eq!(s["feasible"], true);
     let t_f = s["t_f"].as_f64().unwrap();
     assert_eq!(t_f, s["timing"]["t_f_after"].as_f64().unwrap());
+    // The reported cost is the written plan's travel time, not the search's coarse-grid
+    // estimate of it (kept beside it as `search_value`).
+    assert_eq!(s["cost"]["value"].as_f64().unwrap(), t_f);
+    let estimate = s["cost"]["search_value"].as_f64().unwrap();
+    assert_ne!(estimate, t_f, "the search's estimate is another number");
     // Even this small swarm beats the uniform clock's best time on the full budget
     // (4.377 s) by far.
     assert!(t_f < 4.0, "{t_f}");

@@ -9,6 +9,7 @@ use crate::base::penalty::ViolationCounts;
 use crate::base::trajectory::EvaluatedRow;
 use crate::check::dense::DenseCheck;
 use crate::model::problem::Problem;
+use crate::retime::final_plan;
 use crate::retime::report::TimingReport;
 use crate::search::global::StartReport;
 use crate::search::refine::RefineReport;
@@ -74,11 +75,17 @@ pub struct OptimizerReport {
 pub struct CostReport {
     /// `force`, `time`, `energy` or `mixed`.
     pub kind: String,
-    /// The cost proper.
+    /// The cost proper, of the plan that is written: under `"timing": "time-optimal"` it is
+    /// measured on the written rows (the time cost is `t_f`), not the search's estimate.
     pub value: f64,
+    /// Under `"timing": "time-optimal"`: the search's estimate of the cost (coarse timing
+    /// grid, Simpson nodes), which `pseudo_cost` adds the penalty to (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub search_value: Option<f64>,
     /// Penalty at the Simpson nodes (0 for a path feasible there).
     pub penalty: f64,
-    /// `value + penalty`, what was minimised.
+    /// `value + penalty` (`search_value + penalty` under the time-optimal timing): what was
+    /// minimised.
     pub pseudo_cost: f64,
     /// `∫ Σ|f_i| dt`, N·s.
     pub force_integral_ns: f64,
@@ -155,6 +162,11 @@ impl Plan {
             CostSpec::Mixed { mu, .. } => ("mixed", Some(mu), Some(problem.lambda())),
         };
         let e = &self.evaluation;
+        let t_f = self.timing.as_ref().map_or(e.travel_time, |t| t.t_f_after);
+        let written = self
+            .timing
+            .as_ref()
+            .map(|t| written_cost(problem, &self.rows, &self.check, t));
         Summary {
             version: env!("CARGO_PKG_VERSION").into(),
             seed: task.seed,
@@ -162,7 +174,8 @@ impl Plan {
             violations: self.check.violations.clone(),
             cost: CostReport {
                 kind: kind.into(),
-                value: e.cost,
+                value: written.unwrap_or(e.cost),
+                search_value: written.map(|_| e.cost),
                 penalty: e.penalty,
                 pseudo_cost: e.pseudo_cost,
                 force_integral_ns: e.force_integral,
@@ -173,7 +186,7 @@ impl Plan {
                 mu,
                 lambda,
             },
-            t_f: self.timing.as_ref().map_or(e.travel_time, |t| t.t_f_after),
+            t_f,
             check: self.check.clone(),
             output_samples: self.output_samples,
             node_violations: e.violations,
@@ -211,4 +224,21 @@ pub struct DominanceReport {
     /// final timing is whichever candidate won, `timing` absent where it is the uniform
     /// clock on its path) or `"uniform-clock plan"` (the first plan).
     pub kept: String,
+}
+
+/// The task's cost measured on a re-timed plan's written rows and dense check: `t_f` for
+/// the time cost, the rows' trapezoid for the force integral, and the energy and mixed
+/// cost as the final timing compares its candidates (`final_plan::dense_cost`).
+fn written_cost(
+    problem: &Problem,
+    rows: &[EvaluatedRow],
+    check: &DenseCheck,
+    timing: &TimingReport,
+) -> f64 {
+    match problem.task().cost {
+        CostSpec::Time => timing.t_f_after,
+        CostSpec::Force => timing.force_integral_ns,
+        CostSpec::Energy => final_plan::dense_energy(problem, rows, check),
+        CostSpec::Mixed { .. } => final_plan::dense_cost(problem, rows, check),
+    }
 }
