@@ -144,6 +144,17 @@ enum Task {
         /// reference that changed since).
         #[arg(long, value_name = "FILE")]
         from_csv: Option<PathBuf>,
+        /// Plan N generated tasks per shipped robot (no search keys; every cost kind,
+        /// both orientations, fixed and free time, both timings) instead of the shipped
+        /// tasks.
+        #[arg(long, value_name = "N")]
+        random: Option<usize>,
+        /// The seed of `--random`'s generator (tune on one, report on another).
+        #[arg(long, value_name = "G", default_value_t = 1)]
+        generator_seed: u64,
+        /// Write `--random`'s tasks into this directory as task files.
+        #[arg(long, value_name = "DIR", requires = "random")]
+        write_tasks: Option<PathBuf>,
     },
 }
 
@@ -168,6 +179,9 @@ fn main() -> ExitCode {
             reference,
             update_reference,
             from_csv,
+            random,
+            generator_seed,
+            write_tasks,
         } => quality::run(&quality::Options {
             tasks,
             seeds,
@@ -179,6 +193,9 @@ fn main() -> ExitCode {
             reference,
             update_reference,
             from_csv,
+            random,
+            generator_seed,
+            write_tasks,
         }),
         Task::JerkFigure { bang, jerk, out } => {
             figures::jerk::run(&bang, &jerk, &out).map(|()| ExitCode::SUCCESS)

@@ -16,8 +16,10 @@
 //! (see [`mod@reference`]), `--update-reference FILE` lowers that file's rows with this
 //! invocation's feasible runs.
 
+mod generate;
 mod outcome;
 mod reference;
+mod totals;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -45,6 +47,12 @@ pub(crate) struct Options {
     pub(crate) update_reference: Option<PathBuf>,
     /// Tabulate the runs of this `--out` CSV instead of planning.
     pub(crate) from_csv: Option<PathBuf>,
+    /// Plan this many generated tasks per shipped robot instead of the shipped tasks.
+    pub(crate) random: Option<usize>,
+    /// The generator's seed (`--random`).
+    pub(crate) generator_seed: u64,
+    /// Write the generated tasks here as task files (`--random`).
+    pub(crate) write_tasks: Option<PathBuf>,
 }
 
 /// `--quick`: 2 tasks, 2 seeds, a budget of 10 particles × 10 iterations and a
@@ -73,6 +81,7 @@ pub(crate) fn run(o: &Options) -> Result<ExitCode> {
         None => measure(o)?,
     };
     print!("{}", table(&runs, o.factor, given.as_ref()));
+    print!("{}", totals::summary(&runs, given.as_ref()));
     if let Some(out) = &o.out {
         planner::write_atomic(out, csv(&runs)?.as_bytes())
             .with_context(|| format!("writing {}", out.display()))?;
@@ -95,11 +104,9 @@ pub(crate) fn measure(o: &Options) -> Result<Vec<Run>> {
     ensure!(o.seeds >= 1, "--seeds must be at least 1");
     ensure!(o.factor >= 1, "--factor must be at least 1");
     let root = workspace_root();
-    let dir = root.join("data/tasks");
-    let names = match (&o.tasks, o.quick) {
-        (Some(t), _) => t.clone(),
-        (None, true) => QUICK_TASKS.iter().map(|s| s.to_string()).collect(),
-        (None, false) => shipped(&dir)?,
+    let bases = match o.random {
+        Some(n) => generated(o, &root, n)?,
+        None => shipped_tasks(o, &root)?,
     };
     let seeds = if o.quick {
         QUICK_SEEDS.min(o.seeds)
@@ -112,10 +119,7 @@ pub(crate) fn measure(o: &Options) -> Result<Vec<Run>> {
         vec![1]
     };
     let mut runs = Vec::new();
-    for name in &names {
-        let path = dir.join(format!("{name}.json"));
-        let base =
-            Task::from_file(&path).with_context(|| format!("task file {}", path.display()))?;
+    for (name, base) in &bases {
         let robot = Robot::from_file(&base.robot)
             .with_context(|| format!("robot file {} of {name}", base.robot.display()))?;
         let cps = o
@@ -129,7 +133,14 @@ pub(crate) fn measure(o: &Options) -> Result<Vec<Run>> {
         for &cp in &cps {
             for &si in &sis {
                 for &factor in &factors {
-                    for seed in 1..=seeds {
+                    // Generated tasks: the larger budget once (seed 1), the judge's
+                    // "best any run found", not a second distribution.
+                    let last = if o.random.is_some() && factor > 1 {
+                        1
+                    } else {
+                        seeds
+                    };
+                    for seed in 1..=last {
                         let mut t = base.clone();
                         t.seed = seed;
                         t.control_points = cp;
@@ -153,6 +164,49 @@ pub(crate) fn measure(o: &Options) -> Result<Vec<Run>> {
         eprintln!(" {name}");
     }
     Ok(runs)
+}
+
+/// The shipped tasks `--tasks` names (all, or the quick pair), by name.
+fn shipped_tasks(o: &Options, root: &Path) -> Result<Vec<(String, Task)>> {
+    let dir = root.join("data/tasks");
+    let names = match (&o.tasks, o.quick) {
+        (Some(t), _) => t.clone(),
+        (None, true) => QUICK_TASKS.iter().map(|s| s.to_string()).collect(),
+        (None, false) => shipped(&dir)?,
+    };
+    names
+        .into_iter()
+        .map(|name| {
+            let path = dir.join(format!("{name}.json"));
+            let task =
+                Task::from_file(&path).with_context(|| format!("task file {}", path.display()))?;
+            Ok((name, task))
+        })
+        .collect()
+}
+
+/// `n` generated tasks per shipped robot (`quality/generate.rs`), written to
+/// `--write-tasks` when given.
+fn generated(o: &Options, root: &Path, n: usize) -> Result<Vec<(String, Task)>> {
+    ensure!(n >= 1, "--random must be at least 1");
+    ensure!(
+        o.tasks.is_none(),
+        "--tasks names shipped tasks; it does not go with --random"
+    );
+    let tasks = generate::tasks(root, n, o.generator_seed)?;
+    for g in &tasks {
+        eprintln!("{}: {}", g.name, g.kind.describe());
+    }
+    if let Some(dir) = &o.write_tasks {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        for g in &tasks {
+            let path = dir.join(format!("{}.json", g.name));
+            planner::write_atomic(&path, format!("{}\n", g.json).as_bytes())
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+        eprintln!("wrote {} task files to {}", tasks.len(), dir.display());
+    }
+    Ok(tasks.into_iter().map(|g| (g.name, g.task)).collect())
 }
 
 /// `factor` × the budget: twice the particles, `factor / 2` × the iterations (the issue's
@@ -204,6 +258,8 @@ fn plan_one(name: &str, t: Task, robot: &Robot, factor: u32) -> Result<Run> {
         refine_cost,
         wall_s,
         refine_wall_s,
+        time_optimal: matches!(problem.task().timing, planner::TimingSpec::TimeOptimal(_)),
+        violations: plan.check.violations.join("; "),
     })
 }
 
@@ -376,6 +432,8 @@ pub(crate) fn csv(runs: &[Run]) -> Result<String> {
         "refined_pseudo_cost",
         "wall_s",
         "refine_wall_s",
+        "time_optimal",
+        "violations",
     ])?;
     for r in runs {
         w.write_record([
@@ -390,6 +448,8 @@ pub(crate) fn csv(runs: &[Run]) -> Result<String> {
             format!("{:e}", r.refine_cost),
             format!("{:.4}", r.wall_s),
             format!("{:.4}", r.refine_wall_s),
+            r.time_optimal.to_string(),
+            r.violations.clone(),
         ])?;
     }
     Ok(String::from_utf8(w.into_inner()?)?)
@@ -426,6 +486,9 @@ pub(crate) fn read_csv(path: &Path) -> Result<Vec<Run>> {
             refine_cost: f(8)?,
             wall_s: f(9)?,
             refine_wall_s: f(10)?,
+            // Files written before these columns: the uniform clock, no violations named.
+            time_optimal: rec.get(11).is_some_and(|v| v == "true"),
+            violations: get(12).to_string(),
         });
     }
     Ok(runs)
@@ -450,6 +513,9 @@ mod tests {
             reference: None,
             update_reference: None,
             from_csv: None,
+            random: None,
+            generator_seed: 1,
+            write_tasks: None,
         };
         let runs = measure(&o).unwrap();
         assert_eq!(runs.len(), 2 * 2 * 2);
@@ -502,6 +568,69 @@ mod tests {
                 (b.median, b.worst, b.gap_pct)
             );
         }
+    }
+
+    /// `--random`: one generated task per robot, its default runs for every seed and the
+    /// larger budget once; the tasks are written as files that load as the same tasks,
+    /// and the new columns come back from the CSV.
+    #[test]
+    fn random_mode_plans_generated_tasks_and_runs_the_larger_budget_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let o = Options {
+            tasks: None,
+            seeds: 2,
+            factor: 2,
+            control_points: None,
+            simpson: None,
+            out: None,
+            quick: true,
+            reference: None,
+            update_reference: None,
+            from_csv: None,
+            random: Some(1),
+            generator_seed: 3,
+            write_tasks: Some(dir.path().to_path_buf()),
+        };
+        let runs = measure(&o).unwrap();
+        let names: Vec<(&str, u32, u64)> = runs
+            .iter()
+            .map(|r| (r.task.as_str(), r.factor, r.seed))
+            .collect();
+        assert_eq!(
+            names,
+            [
+                ("chapter-01", 1, 1),
+                ("chapter-01", 1, 2),
+                ("chapter-01", 2, 1),
+                ("hexapod-01", 1, 1),
+                ("hexapod-01", 1, 2),
+                ("hexapod-01", 2, 1),
+            ]
+        );
+        let generated = generate::tasks(&workspace_root(), 1, 3).unwrap();
+        for g in &generated {
+            let written = Task::from_file(dir.path().join(format!("{}.json", g.name))).unwrap();
+            assert_eq!(written, g.task, "{}", g.name);
+        }
+        // The first kind is a force cost on the uniform clock.
+        assert!(runs.iter().all(|r| !r.time_optimal));
+        let path = dir.path().join("runs.csv");
+        std::fs::write(&path, csv(&runs).unwrap()).unwrap();
+        for (a, b) in read_csv(&path).unwrap().iter().zip(&runs) {
+            assert_eq!(
+                (a.time_optimal, &a.violations),
+                (b.time_optimal, &b.violations)
+            );
+        }
+        let text = totals::summary(&runs, None);
+        assert!(text.contains("totals over 2 tasks"), "{text}");
+        // `--tasks` names shipped tasks: refused with `--random`.
+        let both = Options {
+            tasks: Some(vec!["time".into()]),
+            ..o
+        };
+        let e = measure(&both).unwrap_err().to_string();
+        assert!(e.contains("--random"), "{e}");
     }
 
     #[test]

@@ -16,4 +16,8 @@ pub(crate) struct Run {
     pub(crate) refine_cost: f64,
     pub(crate) wall_s: f64,
     pub(crate) refine_wall_s: f64,
+    /// Planned under `"timing": "time-optimal"`.
+    pub(crate) time_optimal: bool,
+    /// What the dense check found violated (`;`-separated; empty when feasible).
+    pub(crate) violations: String,
 }

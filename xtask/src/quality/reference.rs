@@ -168,6 +168,8 @@ mod tests {
             refine_cost: cost,
             wall_s: 1.0,
             refine_wall_s: 0.1,
+            time_optimal: false,
+            violations: String::new(),
         }
     }
 
