@@ -1,5 +1,6 @@
-//! The crate's two error types and the checks that make them: [`DynamicsError`] of
-//! kinematics and dynamics evaluation, [`RobotError`] of reading and validating a robot
+//! The crate's error types and the checks that make them: [`DynamicsError`] of
+//! kinematics and dynamics evaluation, [`ForwardKinematicsError`] of the forward
+//! kinematics (leg lengths to pose), [`RobotError`] of reading and validating a robot
 //! file, a finite-field check that names the field and a finite-result check.
 //!
 //! Architecture Invariant: the bottom layer; it imports nothing from the crate.
@@ -52,6 +53,106 @@ pub enum DynamicsError {
     OutOfRange {
         /// Which result.
         what: &'static str,
+    },
+}
+
+/// Errors of [`Robot::forward_kinematics`](crate::Robot::forward_kinematics): bad
+/// input (named), or no solution on the seed's branch.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ForwardKinematicsError {
+    /// Not six leg lengths.
+    #[error("lengths: expected 6 leg lengths l1..l6, got {got}")]
+    WrongCount {
+        /// How many were given.
+        got: usize,
+    },
+    /// A leg length is NaN or infinite.
+    #[error("lengths: leg {leg}: length {value} is not finite")]
+    NonFiniteLength {
+        /// Leg index, 1-based as in the chapter.
+        leg: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A leg length is zero or negative.
+    #[error("lengths: leg {leg}: length must be positive, got {value} m")]
+    NonPositiveLength {
+        /// Leg index, 1-based.
+        leg: usize,
+        /// The value, m.
+        value: f64,
+    },
+    /// A coordinate of the seed pose is NaN or infinite.
+    #[error("near: {coordinate} = {value} is not finite")]
+    NonFiniteSeed {
+        /// `px`, `py`, `pz`, `psi`, `theta` or `phi`.
+        coordinate: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// `Jacob` is singular at the seed, so the seed names no branch (no `det` sign).
+    #[error(
+        "near: the seed pose {pose:?} is at a singularity (det(Jacob) = {det:e}, pivot ratio {rcond:e} below {threshold:e}): it names no branch; move it off the singularity"
+    )]
+    SingularSeed {
+        /// `det(Jacob)` at the seed.
+        det: f64,
+        /// Smallest over largest LU pivot of `Jacob` at the seed.
+        rcond: f64,
+        /// The threshold it fell below.
+        threshold: f64,
+        /// The seed `[px, py, pz, ψ, θ, φ]`.
+        pose: [f64; 6],
+    },
+    /// Newton did not bring the leg-length residual below the tolerance: the iteration
+    /// cap was reached, or no step along the Newton direction reduced the residual (the
+    /// lengths are not reachable near the seed, e.g. just past a singularity).
+    #[error(
+        "forward kinematics did not converge after {iterations} iterations ({why}; {progress} of the way from the seed's lengths): largest leg-length residual {residual:e} m (tolerance {tolerance:e} m) at pose {pose:?}; the lengths may be unreachable near the seed (past a singularity or the workspace's edge), or the seed too far"
+    )]
+    NoConvergence {
+        /// Newton iterations done.
+        iterations: usize,
+        /// `max_i |l_i(pose) − l_i|` at the last iterate, m.
+        residual: f64,
+        /// The tolerance it did not reach, m.
+        tolerance: f64,
+        /// Why it stopped: the iteration cap, a failed line search, a singular Newton
+        /// matrix, or the continuation stalled.
+        why: &'static str,
+        /// How far the continuation got from the seed's lengths (0) to the target (1).
+        progress: f64,
+        /// The last iterate `[px, py, pz, ψ, θ, φ]`.
+        pose: [f64; 6],
+    },
+    /// Newton converged to a pose whose `det(Jacob)` has the other sign than at the seed:
+    /// another assembly mode, not the seed's branch.
+    #[error(
+        "forward kinematics left the seed's branch: det(Jacob) = {det:e} at the solution {pose:?}, {seed_det:e} at the seed; choose a seed on the wanted side of the singularity"
+    )]
+    BranchChange {
+        /// `det(Jacob)` at the seed.
+        seed_det: f64,
+        /// `det(Jacob)` at the solution.
+        det: f64,
+        /// The solution `[px, py, pz, ψ, θ, φ]`.
+        pose: [f64; 6],
+    },
+    /// Newton converged to a pose at a singularity (pivot ratio of `Jacob` below the
+    /// threshold): its branch is undecided and its pose ill-determined by the lengths.
+    #[error(
+        "forward kinematics converged to a singular pose {pose:?} (det(Jacob) = {det:e}, pivot ratio {rcond:e} below {threshold:e}): the lengths are on the singularity, the pose is not determined by them"
+    )]
+    SingularSolution {
+        /// `det(Jacob)` at the solution.
+        det: f64,
+        /// Smallest over largest LU pivot of `Jacob` at the solution.
+        rcond: f64,
+        /// The threshold it fell below.
+        threshold: f64,
+        /// The solution `[px, py, pz, ψ, θ, φ]`.
+        pose: [f64; 6],
     },
 }
 

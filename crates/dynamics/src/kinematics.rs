@@ -233,6 +233,22 @@ pub(crate) fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
 }
 
 impl Robot {
+    /// `(R_B b_i, L_i)` with the leg vector `L_i = p + R_B b_i − a_i` (Eq. 2) from base
+    /// joint centre to platform joint centre: the one formula of the leg length
+    /// `l_i = |L_i|` that [`Robot::kinematics`] and the forward kinematics share, so
+    /// that the one inverts exactly what the other computes. A joint's mounting turns
+    /// its frame, not its centre, so it does not enter.
+    #[inline(always)]
+    pub(crate) fn leg_vector(
+        &self,
+        i: usize,
+        rotation: &Matrix3<f64>,
+        p: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let rb = rotation * self.platform_points[i];
+        (rb, p + rb - self.base[i])
+    }
+
     /// Kinematics at pose `x = [p; ψ θ φ]`: leg vectors, lengths, frames and `Jacob`.
     ///
     /// # Errors
@@ -259,8 +275,7 @@ impl Robot {
         kin.x = *x;
         kin.rotation = rotation;
         for i in 0..6 {
-            let rb = rotation * self.platform_points[i];
-            let vector = p + rb - self.base[i];
+            let (rb, vector) = self.leg_vector(i, &rotation, &p);
             let length = vector.norm();
             let frame = match &self.legs[i].base_joint.mount {
                 None => universal_joint_frame_matrix(&vector),

@@ -5,6 +5,8 @@
 //! - kinematics: leg vectors from the loop closure (Eq. 2), leg rates (Eq. 8), leg
 //!   angular velocities under the no-spin assumption (Eqs. 7, 9), `Jacob` (Eq. 11),
 //!   leg accelerations,
+//! - forward kinematics: the pose of six leg lengths, Newton on the closure equations
+//!   (Eq. 2) on the branch of a seed pose ([`Robot::forward_kinematics`]),
 //! - the task-space matrices `M_p`, `D_p`, `G_p` of the Appendix (Eq. A1) with
 //!   `M_p ẍ + D_p ẋ + G_p = f_p = C_1ᵀ Jacobᵀ f` (Eq. 12),
 //! - inverse dynamics (Eq. 13) on an allocation-free hot path, and forward dynamics
@@ -38,13 +40,14 @@
 //! | 3 | `joints`, `validate`, `actuation`, `schema` | a spec's pieces validated: the joints and their screens, the physical bounds, one actuator per leg; the robot file's JSON Schema ([`robot_schema`]) |
 //! | 4 | `robot` | the validated [`Robot`] built from a spec by the layers below |
 //! | 5 | `kinematics` | [`Kinematics`] of a pose (leg vectors, frames, `Jacob`), joint angles, leg motion |
-//! | 6 | `bodies`, `interference` | the 13 bodies at a pose; leg capsules and clearances |
+//! | 6 | `bodies`, `interference`, `forward_kinematics` | the 13 bodies at a pose; leg capsules and clearances; the pose of six leg lengths ([`ForwardKinematics`]) |
 //! | 7 | `model` | `M_p`, `D_p`, `G_p`, inverse and forward dynamics |
 //! | 8 | `path_point`, `simulate` | the three inverse dynamics of a path point; RK4 integration |
 
 mod actuation;
 mod bodies;
 mod error;
+mod forward_kinematics;
 mod interference;
 mod joints;
 mod json;
@@ -60,7 +63,10 @@ mod validate;
 pub use actuation::full_spec as actuator_spec_of;
 pub use actuator;
 pub use bodies::{Body, BodyKind};
-pub use error::{DynamicsError, RobotError};
+pub use error::{DynamicsError, ForwardKinematicsError, RobotError};
+pub use forward_kinematics::{
+    FK_MAX_ITERATIONS, FK_TOLERANCE, ForwardKinematics, ForwardKinematicsOptions,
+};
 pub use geometry::nalgebra;
 pub use interference::{
     CLEARANCE_BOUND_SLACK, Capsule, ClearanceCache, LEG_PAIRS, segment_distance,
