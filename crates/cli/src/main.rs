@@ -5,6 +5,7 @@
 //! stewart inverse-dynamics --robot ROBOT.json --trajectory IN.csv [--out OUT.csv]
 //! stewart view PLAN_DIR --out plan.html (--task TASK.json | --robot ROBOT.json)
 //! stewart export-mjcf ROBOT.json --out robot.xml [--task TASK.json] [--pose px,py,pz,psi,theta,phi]
+//! stewart fk ROBOT.json --lengths l1,l2,l3,l4,l5,l6 --near px,py,pz,psi,theta,phi [--json]
 //! ```
 //! Exit codes (`output::EXIT_CODES`, also in `--help` and the README): 0 success; 1
 //! error (bad input, I/O; nothing written); 2 usage error (clap's); 3 a plan was written
@@ -110,6 +111,37 @@ enum Command {
         #[arg(long, default_value_t = 0.001)]
         timestep: f64,
     },
+    /// Forward kinematics: the platform pose of six leg lengths, the solution on the
+    /// branch (sign of det(Jacob)) of the seed pose --near. Prints the pose, the
+    /// leg-length residual and the Newton iterations.
+    Fk {
+        /// Robot file (JSON).
+        robot: PathBuf,
+        /// Leg lengths l1,...,l6 in m: base joint centre to platform joint centre (the
+        /// l1..l6 of trajectory.csv), not the strokes.
+        #[arg(
+            long,
+            required = true,
+            value_delimiter = ',',
+            allow_negative_numbers = true,
+            value_name = "L1,L2,L3,L4,L5,L6"
+        )]
+        lengths: Vec<f64>,
+        /// Seed pose px,py,pz,psi,theta,phi (m, rad; ZYX Euler angles). Required: the
+        /// robot file has no home pose, and one set of lengths has up to 40 poses. The
+        /// answer is the solution reached from it, with its det(Jacob) sign.
+        #[arg(
+            long,
+            required = true,
+            value_delimiter = ',',
+            allow_negative_numbers = true,
+            value_name = "PX,PY,PZ,PSI,THETA,PHI"
+        )]
+        near: Vec<f64>,
+        /// Print one JSON object (pose, residual, iterations, det_jacobian, pivot_ratio).
+        #[arg(long)]
+        json: bool,
+    },
     /// Time a plan's path time-optimally; writes DIR/trajectory.csv and DIR/summary.json.
     Retime {
         /// Directory of a plan (reads its summary.json).
@@ -138,6 +170,7 @@ enum Command {
 }
 
 mod export_mjcf;
+mod fk;
 mod inverse_dynamics;
 mod outdir;
 mod output;
@@ -181,6 +214,12 @@ fn main() -> ExitCode {
             pose,
             timestep,
         } => export_mjcf::run(&robot, &out, task.as_deref(), pose.as_deref(), timestep),
+        Command::Fk {
+            robot,
+            lengths,
+            near,
+            json,
+        } => fk::run(&robot, &lengths, &near, json),
         Command::Retime {
             plan_dir,
             task,
