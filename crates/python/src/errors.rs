@@ -34,3 +34,9 @@ create_exception!(
     StewartError,
     "A plan cannot be re-timed: a bad option (`grid`, `rate`, `smooth`), a summary field that does not match the task, or no timing within the limits exists; the message names the field or the leg limit."
 );
+create_exception!(
+    stewart,
+    ForwardKinematicsError,
+    DynamicsError,
+    "Forward kinematics failed: bad lengths or seed (the message names them), no convergence (lengths unreachable near the seed), or a solution off the seed's branch; the message names the row."
+);

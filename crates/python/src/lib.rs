@@ -5,8 +5,8 @@
 //! API. Everything is SI with angles in radians, as in the Rust crates; arrays go in and
 //! out as numpy `float64` arrays.
 //!
-//! - `robot`: `Robot` (from a file or a dict), vectorised inverse dynamics (Eq. 13) and
-//!   the task-space matrices `M_p`, `D_p`, `G_p` (Eq. 12).
+//! - `robot`: `Robot` (from a file or a dict), vectorised inverse dynamics (Eq. 13), the
+//!   task-space matrices `M_p`, `D_p`, `G_p` (Eq. 12) and the forward kinematics.
 //! - `plan`: `plan(task, *, seed, threads)`, the planner without the CLI, with the GIL
 //!   released while it runs and a local rayon pool for `threads`.
 //! - `retime`: `retime(plan, task, *, grid, rate, smooth)`, `stewart retime` without the
@@ -15,7 +15,8 @@
 //! - `json`: Python objects to JSON values and back, and the task/robot loaders that
 //!   name the field of a bad value.
 //!
-//! Errors arrive in Python as `TaskError`, `RobotError`, `DynamicsError` or `RetimeError`, all
+//! Errors arrive in Python as `TaskError`, `RobotError`, `DynamicsError` (`ForwardKinematicsError`
+//! among them) or `RetimeError`, all
 //! subclasses of `StewartError` (a `ValueError`); unreadable files raise `OSError`.
 
 use pyo3::prelude::*;
@@ -27,7 +28,9 @@ mod plan;
 mod retime;
 mod robot;
 
-use errors::{DynamicsError, RetimeError, RobotError, StewartError, TaskError};
+use errors::{
+    DynamicsError, ForwardKinematicsError, RetimeError, RobotError, StewartError, TaskError,
+};
 
 /// The native module; the `stewart` package re-exports everything in it.
 #[pymodule]
@@ -39,9 +42,14 @@ fn _stewart(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RobotError", py.get_type::<RobotError>())?;
     m.add("DynamicsError", py.get_type::<DynamicsError>())?;
     m.add("RetimeError", py.get_type::<RetimeError>())?;
+    m.add(
+        "ForwardKinematicsError",
+        py.get_type::<ForwardKinematicsError>(),
+    )?;
     m.add("TRAJECTORY_COLUMNS", planner::trajectory::output_header())?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<robot::InverseDynamicsResult>()?;
+    m.add_class::<robot::ForwardKinematicsResult>()?;
     m.add_class::<plan::PlanResult>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_class::<retime::RetimeResult>()?;

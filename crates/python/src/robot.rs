@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::arrays::{Batch, batch, matrices, same_shape, scalars, vectors};
-use crate::errors::DynamicsError;
+use crate::errors::{DynamicsError, ForwardKinematicsError};
 use crate::json::{as_path, robot_from_file, robot_from_value, to_python, to_value};
 
 type ArrayIn<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
@@ -40,6 +40,34 @@ pub(crate) struct InverseDynamicsResult {
     /// Smallest over largest LU pivot of `Jacob` (conditioning indicator).
     #[pyo3(get)]
     pivot_ratio: Py<PyAny>,
+}
+
+/// Result of `Robot.forward_kinematics`: `pose` `(6,)` and floats for one set of
+/// lengths, `(N, 6)` and `(N,)` arrays for `N`.
+#[pyclass(name = "ForwardKinematicsResult", module = "stewart", frozen)]
+pub(crate) struct ForwardKinematicsResult {
+    /// The pose `[px, py, pz, ψ, θ, φ]`, m and rad.
+    #[pyo3(get)]
+    pose: Py<PyAny>,
+    /// `max_i |l_i(pose) − l_i|`, m.
+    #[pyo3(get)]
+    residual: Py<PyAny>,
+    /// Newton iterations taken.
+    #[pyo3(get)]
+    iterations: Py<PyAny>,
+    /// `det(Jacob)` at the pose (the seed's sign).
+    #[pyo3(get)]
+    detj: Py<PyAny>,
+}
+
+#[pymethods]
+impl ForwardKinematicsResult {
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "ForwardKinematicsResult(pose={})",
+            self.pose.bind(py).repr()?
+        ))
+    }
 }
 
 #[pymethods]
@@ -154,6 +182,72 @@ impl PyRobot {
             accelerations: pick(|r| r.accelerations),
             detj: scalars(py, results.iter().map(|r| r.det_jacobian).collect(), single)?,
             pivot_ratio: scalars(py, results.iter().map(|r| r.pivot_ratio).collect(), single)?,
+        })
+    }
+
+    /// Forward kinematics: the poses (m, rad) of leg lengths `lengths` (m, base joint
+    /// centre to platform joint centre; `(6,)` or `(N, 6)`) on the branch of the seed
+    /// pose `near` (`(6,)`, required: the robot file has no home pose). Row 0 is solved
+    /// from `near`, row k from the solution of row k − 1 (a measured motion, tracked).
+    /// Returns a `ForwardKinematicsResult`; raises `ForwardKinematicsError` naming the
+    /// row (0-based) of lengths that are bad or have no solution on the branch.
+    #[pyo3(signature = (lengths, near))]
+    fn forward_kinematics(
+        &self,
+        py: Python<'_>,
+        lengths: ArrayIn<'_>,
+        near: ArrayIn<'_>,
+    ) -> PyResult<ForwardKinematicsResult> {
+        let lengths = batch("lengths", &lengths)?;
+        let near = batch("near", &near)?;
+        if !near.single {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "near: expected shape (6,), got ({}, 6)",
+                near.rows.len()
+            )));
+        }
+        let single = lengths.single;
+        let results = py
+            .detach(|| {
+                let mut seed = near.rows[0];
+                lengths
+                    .rows
+                    .iter()
+                    .enumerate()
+                    .map(|(k, l)| {
+                        let fk = self
+                            .inner
+                            .forward_kinematics(l.as_slice(), &seed)
+                            .map_err(|e| (k, e))?;
+                        seed = fk.pose;
+                        Ok(fk)
+                    })
+                    .collect::<Result<Vec<_>, _>>()
+            })
+            .map_err(|(k, e): (usize, dynamics::ForwardKinematicsError)| {
+                if single {
+                    ForwardKinematicsError::new_err(e.to_string())
+                } else {
+                    ForwardKinematicsError::new_err(format!("row {k}: {e}"))
+                }
+            })?;
+        let iterations: Vec<usize> = results.iter().map(|r| r.iterations).collect();
+        let iterations = if single {
+            iterations[0].into_pyobject(py)?.into_any().unbind()
+        } else {
+            numpy::PyArray1::from_vec(py, iterations)
+                .into_any()
+                .unbind()
+        };
+        Ok(ForwardKinematicsResult {
+            pose: vectors(
+                py,
+                &results.iter().map(|r| r.pose).collect::<Vec<_>>(),
+                single,
+            ),
+            residual: scalars(py, results.iter().map(|r| r.residual).collect(), single)?,
+            iterations,
+            detj: scalars(py, results.iter().map(|r| r.det_jacobian).collect(), single)?,
         })
     }
 

@@ -14,6 +14,8 @@ See ``docs/python.md`` for the API.
 from ._stewart import (
     TRAJECTORY_COLUMNS,
     DynamicsError,
+    ForwardKinematicsError,
+    ForwardKinematicsResult,
     InverseDynamicsResult,
     PlanResult,
     RetimeError,
@@ -30,6 +32,8 @@ from ._stewart import (
 __all__ = [
     "TRAJECTORY_COLUMNS",
     "DynamicsError",
+    "ForwardKinematicsError",
+    "ForwardKinematicsResult",
     "InverseDynamicsResult",
     "PlanResult",
     "RetimeError",

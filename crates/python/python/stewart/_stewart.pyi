@@ -16,6 +16,8 @@ import numpy.typing as npt
 __all__ = [
     "TRAJECTORY_COLUMNS",
     "DynamicsError",
+    "ForwardKinematicsError",
+    "ForwardKinematicsResult",
     "InverseDynamicsResult",
     "PlanResult",
     "RetimeError",
@@ -59,6 +61,30 @@ class DynamicsError(StewartError):
     """Kinematics or dynamics failed (singular Jacobian, gimbal lock, non-finite input).
 
     For an ``(N, 6)`` input the message starts with ``row k`` (0-based)."""
+
+class ForwardKinematicsError(DynamicsError):
+    """:meth:`Robot.forward_kinematics` failed: bad lengths or seed (the message names
+    the leg or coordinate), lengths with no solution near the seed ("did not
+    converge", e.g. just past a singularity), or a solution off the seed's branch. For
+    ``(N, 6)`` lengths the message starts with ``row k`` (0-based)."""
+
+@final
+class ForwardKinematicsResult:
+    """Result of :meth:`Robot.forward_kinematics`: ``pose`` ``(6,)`` and floats for one
+    set of lengths, ``(N, 6)`` and ``(N,)`` arrays for ``N``."""
+
+    @property
+    def pose(self) -> _F64:
+        """The pose ``[px, py, pz, psi, theta, phi]``, m and rad (angles near the seed's)."""
+    @property
+    def residual(self) -> Union[_F64, float]:
+        """``max_i |l_i(pose) - l_i|``, m (at most 1e-12)."""
+    @property
+    def iterations(self) -> Union[npt.NDArray[np.int64], int]:
+        """Newton iterations taken."""
+    @property
+    def detj(self) -> Union[_F64, float]:
+        """``det(Jacob)`` at the pose: the seed's sign."""
 
 @final
 class InverseDynamicsResult:
@@ -114,6 +140,15 @@ class Robot:
 
         Raises ``DynamicsError`` (with the row) near a singularity, ``ValueError`` for a
         bad shape. The GIL is released while it computes."""
+    def forward_kinematics(self, lengths: _States, near: _States) -> ForwardKinematicsResult:
+        """The pose of leg lengths ``lengths`` (m, base joint centre to platform joint
+        centre, not the strokes; ``(6,)`` or ``(N, 6)``) on the branch of the seed pose
+        ``near`` (``(6,)``, m and rad; required, as the robot file has no home pose): the
+        solution Newton reaches from it with the seed's ``det(Jacob)`` sign. Row 0 is
+        solved from ``near``, row k from the solution of row k - 1.
+
+        Raises ``ForwardKinematicsError`` (with the row for ``(N, 6)``), ``ValueError``
+        for a bad shape. The GIL is released while it computes."""
     def mass_matrix(self, x: _States) -> _F64:
         """Task-space inertia matrix ``M_p(x)`` (Eq. 12): ``(6, 6)`` or ``(N, 6, 6)``;
         symmetric positive definite; units kg (position block), kg·m (mixed), kg·m²
