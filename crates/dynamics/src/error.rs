@@ -127,7 +127,9 @@ pub enum ForwardKinematicsError {
         pose: [f64; 6],
     },
     /// Newton converged to a pose whose `det(Jacob)` has the other sign than at the seed:
-    /// another assembly mode, not the seed's branch.
+    /// another assembly mode, not the seed's branch. Under the continuation (the default)
+    /// such a solve is retried in shorter steps, and a walk that cannot avoid it ends in
+    /// [`ForwardKinematicsError::NoConvergence`].
     #[error(
         "forward kinematics left the seed's branch: det(Jacob) = {det:e} at the solution {pose:?}, {seed_det:e} at the seed; choose a seed on the wanted side of the singularity"
     )]
