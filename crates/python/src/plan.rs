@@ -4,9 +4,11 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
+use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
 use planner::trajectory::{EvaluatedRow, output_header};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple, PyType};
 
 use crate::arrays::array;
 use crate::errors::TaskError;
@@ -14,6 +16,10 @@ use crate::json::{load_problem, to_python};
 
 /// A finished plan. `trajectory` has the columns of `trajectory.csv` (`columns`); the
 /// named arrays are copies of its column blocks.
+///
+/// It pickles (for `multiprocessing`, `concurrent.futures` and Dask, which carry results
+/// between processes): the state is `trajectory`, `summary`, `decision` and `history`, and
+/// unpickling rebuilds the blocks from `trajectory`, so every array comes back bit for bit.
 #[pyclass(name = "PlanResult", module = "stewart", frozen)]
 pub(crate) struct PlanResult {
     /// `(M, 44)` array, the rows of `trajectory.csv` (M = `resolution.output_samples`).
@@ -65,6 +71,58 @@ pub(crate) struct PlanResult {
 
 #[pymethods]
 impl PlanResult {
+    /// Rebuild a result from its state (what pickling stores): the `(M, 44)` float64
+    /// `trajectory`, the `summary` dict (its `feasible` a bool), `decision` and `history`.
+    /// The column blocks (`t`, `x`, ..., `detj`) are copied from `trajectory`.
+    #[new]
+    #[pyo3(signature = (trajectory, summary, decision, history))]
+    fn from_state(
+        py: Python<'_>,
+        trajectory: PyReadonlyArray2<'_, f64>,
+        summary: &Bound<'_, PyAny>,
+        decision: Vec<f64>,
+        history: Vec<f64>,
+    ) -> PyResult<Self> {
+        let width = output_header().len();
+        let (m, n) = (trajectory.shape()[0], trajectory.shape()[1]);
+        if n != width {
+            return Err(PyValueError::new_err(format!(
+                "trajectory: expected shape (M, {width}), got ({m}, {n})"
+            )));
+        }
+        let summary = summary
+            .cast::<PyDict>()
+            .map_err(|_| PyTypeError::new_err("summary: must be a dict"))?;
+        let feasible: bool = summary
+            .get_item("feasible")?
+            .ok_or_else(|| PyValueError::new_err("summary: missing key `feasible`"))?
+            .extract()?;
+        // Logical (row-major) order whatever the array's memory layout.
+        let table = trajectory.as_array().iter().copied().collect();
+        let a = TrajectoryArrays::from_table(py, m, table);
+        Ok(Self::assemble(
+            a,
+            summary.clone().into_any().unbind(),
+            feasible,
+            decision,
+            history,
+        ))
+    }
+
+    /// Pickle support: `PlanResult(trajectory, summary, decision, history)`.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyType>, Bound<'py, PyTuple>)> {
+        let state = (
+            self.trajectory.clone_ref(py),
+            self.summary.clone_ref(py),
+            self.decision.clone(),
+            self.history.clone(),
+        );
+        Ok((py.get_type::<Self>(), state.into_pyobject(py)?))
+    }
+
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let s = self.summary.bind(py);
         Ok(format!(
@@ -168,23 +226,42 @@ pub(crate) fn plan(
     };
     let summary = plan.summary(&problem);
     let a = TrajectoryArrays::new(py, &plan.rows);
-    Ok(PlanResult {
-        t: a.t,
-        x: a.x,
-        xd: a.xd,
-        xdd: a.xdd,
-        lengths: a.lengths,
-        rates: a.rates,
-        accelerations: a.accelerations,
-        forces: a.forces,
-        detj: a.detj,
-        trajectory: a.trajectory,
-        columns: output_header(),
-        summary: to_python(py, &summary)?.unbind(),
-        feasible: summary.feasible,
-        decision: plan.decision,
-        history: plan.history,
-    })
+    Ok(PlanResult::assemble(
+        a,
+        to_python(py, &summary)?.unbind(),
+        summary.feasible,
+        plan.decision,
+        plan.history,
+    ))
+}
+
+impl PlanResult {
+    /// A result of its arrays and the rest of its state.
+    fn assemble(
+        a: TrajectoryArrays,
+        summary: Py<PyAny>,
+        feasible: bool,
+        decision: Vec<f64>,
+        history: Vec<f64>,
+    ) -> Self {
+        Self {
+            t: a.t,
+            x: a.x,
+            xd: a.xd,
+            xdd: a.xdd,
+            lengths: a.lengths,
+            rates: a.rates,
+            accelerations: a.accelerations,
+            forces: a.forces,
+            detj: a.detj,
+            trajectory: a.trajectory,
+            columns: output_header(),
+            summary,
+            feasible,
+            decision,
+            history,
+        }
+    }
 }
 
 /// The numpy arrays of a result's rows: the whole table and its column blocks.
@@ -204,9 +281,13 @@ pub(crate) struct TrajectoryArrays {
 impl TrajectoryArrays {
     /// The rows as `trajectory.csv`'s table (columns [`output_header`]) and its blocks.
     pub(crate) fn new(py: Python<'_>, rows: &[EvaluatedRow]) -> Self {
+        Self::from_table(py, rows.len(), rows.iter().flat_map(cells).collect())
+    }
+
+    /// The same from the table itself: `m` rows of [`output_header`]'s columns, row-major.
+    pub(crate) fn from_table(py: Python<'_>, m: usize, table: Vec<f64>) -> Self {
         let width = output_header().len();
-        let m = rows.len();
-        let table: Vec<f64> = rows.iter().flat_map(cells).collect();
+        debug_assert_eq!(table.len(), m * width);
         let block = |from: usize, n: usize| {
             let data = (0..m)
                 .flat_map(|k| {
