@@ -28,7 +28,11 @@ def test_stub_module_names_match_runtime():
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
             names.add(node.target.id)
     public = {n for n in names if not n.startswith("_") or n == "__version__"}
-    assert public == set(_stewart.__all__) == set(stewart.__all__)
+    # The package adds its pure-Python names (stewart/_batch.py, typed inline) to the
+    # native module's, which the stub describes.
+    pure = set(stewart._batch.__all__)
+    assert public == set(_stewart.__all__) == set(stewart.__all__) - pure
+    assert pure <= set(stewart.__all__) and not pure & public
 
 
 def test_stub_classes_match_runtime_members_and_signatures():

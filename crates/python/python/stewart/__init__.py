@@ -7,6 +7,7 @@ radians; task coordinates are ``x = [px, py, pz, psi, theta, phi]`` (ZYX Euler a
 >>> robot = stewart.Robot.from_file("data/robots/chapter.json")
 >>> result = stewart.plan("data/tasks/force-constant.json", seed=1)  # doctest: +SKIP
 >>> fast = stewart.retime(result, "data/tasks/force-constant.json")  # doctest: +SKIP
+>>> results = stewart.plan_many(["data/tasks/force-constant.json"] * 4, seed=range(4))  # doctest: +SKIP
 
 See ``docs/python.md`` for the API.
 """
@@ -26,11 +27,13 @@ from ._stewart import (
     plan,
     retime,
 )
+from ._batch import PlanFailure, plan_many
 
 __all__ = [
     "TRAJECTORY_COLUMNS",
     "DynamicsError",
     "InverseDynamicsResult",
+    "PlanFailure",
     "PlanResult",
     "RetimeError",
     "RetimeResult",
@@ -40,5 +43,6 @@ __all__ = [
     "TaskError",
     "__version__",
     "plan",
+    "plan_many",
     "retime",
 ]
