@@ -115,7 +115,7 @@ def _chdir(path: str) -> None:
 def dask_client():
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     ) as cluster, distributed.Client(cluster) as client:
         yield client
 
@@ -150,12 +150,16 @@ def test_failures_of_every_kind_keep_their_index(cwd_repo):
     np.testing.assert_array_equal(remote[3].trajectory, serial[3].trajectory)
 
 
-def test_bad_arguments_raise():
+def test_seed_and_threads_arguments():
+    task = fast("force-varied")
     with pytest.raises(ValueError, match="2 seeds for 1 tasks"):
-        stewart.plan_many([fast("force-constant")], seed=[1, 2])
+        stewart.plan_many([task], seed=[1, 2])
     with pytest.raises(ValueError, match="threads"):
-        stewart.plan_many([fast("force-constant")], threads=0)
+        stewart.plan_many([task], threads=0)
     assert stewart.plan_many([]) == []
+    # One integer (numpy's too) seeds every task; a generator of tasks is fine.
+    (result,) = stewart.plan_many((t for t in [task]), seed=np.int64(21), threads=1)
+    assert result.summary["seed"] == 21
 
 
 def test_plan_result_pickles_bit_for_bit(serial):

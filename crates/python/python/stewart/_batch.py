@@ -10,6 +10,7 @@ cannot take the others with it.
 
 from __future__ import annotations
 
+import operator
 import os
 from collections.abc import Iterable, Sequence
 from concurrent.futures import Executor, Future
@@ -22,6 +23,9 @@ __all__ = ["PlanFailure", "plan_many"]
 
 Task = Union[str, "os.PathLike[str]", "dict[str, Any]"]
 """What :func:`stewart.plan` takes: a task file path or a dict with the task file's keys."""
+
+Outcome = Union[PlanResult, "PlanFailure"]
+"""One entry of :func:`plan_many`'s result."""
 
 
 @dataclass(frozen=True)
@@ -48,7 +52,7 @@ def _failure(index: int, error: BaseException) -> PlanFailure:
 
 def _plan_one(
     index: int, task: Any, seed: Optional[int], threads: Optional[int]
-) -> Union[PlanResult, PlanFailure]:
+) -> Outcome:
     """One task's plan, or its failure: the function that executors run.
 
     Module-level (pickled by reference, ``stewart._batch._plan_one``) and on plain data.
@@ -75,8 +79,9 @@ def _portable(task: Any) -> Any:
 
 
 def _seeds(seed: Union[None, int, Sequence[Optional[int]]], n: int) -> list[Optional[int]]:
-    if seed is None or isinstance(seed, int):
-        return [seed] * n
+    """One seed per task: ``None`` or one integer (numpy's too) for all, or one each."""
+    if seed is None or hasattr(seed, "__index__"):
+        return [None if seed is None else operator.index(seed)] * n
     seeds = list(seed)
     if len(seeds) != n:
         raise ValueError(f"seed: {len(seeds)} seeds for {n} tasks; give one per task or one int")
@@ -89,7 +94,7 @@ def plan_many(
     *,
     seed: Union[None, int, Sequence[Optional[int]]] = None,
     threads: Optional[int] = None,
-) -> list[Union[PlanResult, PlanFailure]]:
+) -> list[Outcome]:
     """Plan every task; the results in input order.
 
     ``tasks``: what :func:`stewart.plan` takes, each a task file path or a task dict
@@ -119,7 +124,7 @@ def plan_many(
             p if isinstance(p, PlanFailure) else _plan_one(i, p, s, threads)
             for i, (p, s) in enumerate(zip(prepared, seeds))
         ]
-    pending: list[Union[Future[Any], PlanFailure]] = []
+    pending: list[Union[Future[Outcome], PlanFailure]] = []
     try:
         for i, (task, s) in enumerate(zip(prepared, seeds)):
             if isinstance(task, PlanFailure):
@@ -146,7 +151,7 @@ def _portable_or_failure(index: int, task: Any) -> Any:
         return _failure(index, e)
 
 
-def _collect(index: int, p: Union[Future[Any], PlanFailure]) -> Union[PlanResult, PlanFailure]:
+def _collect(index: int, p: Union[Future[Outcome], PlanFailure]) -> Outcome:
     """A future's result; an error of the executor's own (a worker died, the result could
     not be unpickled) becomes this task's failure."""
     if isinstance(p, PlanFailure):
