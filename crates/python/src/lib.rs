@@ -8,7 +8,9 @@
 //! - `robot`: `Robot` (from a file or a dict), vectorised inverse dynamics (Eq. 13) and
 //!   the task-space matrices `M_p`, `D_p`, `G_p` (Eq. 12).
 //! - `plan`: `plan(task, *, seed, threads)`, the planner without the CLI, with the GIL
-//!   released while it runs and a local rayon pool for `threads`.
+//!   released while it runs and a local rayon pool for `threads`; its `PlanResult`
+//!   pickles, so the pure-Python `stewart.plan_many` can run plans on process pools and
+//!   Dask workers.
 //! - `retime`: `retime(plan, task, *, grid, rate, smooth)`, `stewart retime` without the
 //!   CLI (a `PlanResult` or a plan directory in, a `RetimeResult` out), the GIL released
 //!   while it solves.
