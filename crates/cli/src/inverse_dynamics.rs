@@ -1,11 +1,11 @@
 //! `stewart inverse-dynamics`: forces, leg lengths, rates and accelerations along a
 //! trajectory CSV, streamed row by row (constant memory).
 
-use std::io::{BufReader, BufWriter, Write};
+use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use planner::trajectory::{TrajectoryError, evaluate_stream};
 
 use crate::output;
@@ -14,10 +14,18 @@ use crate::output;
 pub(crate) fn run(robot_path: &Path, trajectory: &Path, out: Option<&Path>) -> Result<ExitCode> {
     let robot = dynamics::Robot::from_file(robot_path)
         .with_context(|| format!("robot file {}", robot_path.display()))?;
-    let file = std::fs::File::open(trajectory)
+    let mut file = std::fs::File::open(trajectory)
         .with_context(|| format!("cannot open {}", trajectory.display()))?;
-    let input = BufReader::new(file);
     let context = || format!("in {}", trajectory.display());
+    // A cut file is refused before any row is printed. (The reader finds it too at the
+    // end, for input that cannot be looked at up front, such as a pipe.)
+    if last_byte(&mut file).is_some_and(|b| b != b'\n') {
+        bail!(
+            "in {}: its last line has no newline: the file is possibly truncated",
+            trajectory.display()
+        );
+    }
+    let input = BufReader::new(file);
     match out {
         Some(path) => {
             // The output goes to a temporary file beside `path`, renamed over it only when
@@ -70,4 +78,18 @@ pub(crate) fn run(robot_path: &Path, trajectory: &Path, out: Option<&Path>) -> R
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The last byte of a regular, non-empty file, the file left at its start; `None` for an
+/// empty file or one that cannot seek (a pipe), left as it was.
+fn last_byte(file: &mut std::fs::File) -> Option<u8> {
+    let meta = file.metadata().ok()?;
+    if !meta.is_file() || meta.len() == 0 {
+        return None;
+    }
+    let mut b = [0u8; 1];
+    file.seek(SeekFrom::End(-1)).ok()?;
+    let read = file.read_exact(&mut b);
+    file.seek(SeekFrom::Start(0)).ok()?;
+    read.ok().map(|()| b[0])
 }

@@ -20,7 +20,23 @@ use anyhow::{Context, Result, bail};
 use crate::output;
 
 /// Files a plan directory holds.
-pub(crate) const PLAN_FILES: [&str; 2] = ["trajectory.csv", "summary.json"];
+pub(crate) const PLAN_FILES: [&str; 2] = [planner::TRAJECTORY_FILE, planner::SUMMARY_FILE];
+
+/// Read a plan directory as every command that reads one does: `trajectory.csv` checked
+/// against `summary.json`'s record of it ([`planner::read_plan_dir`]); the warning about
+/// a summary without the record goes to standard error.
+///
+/// # Errors
+/// A file missing or unreadable, or a `trajectory.csv` that is not the one recorded,
+/// naming what differs.
+pub(crate) fn read_plan(dir: &Path) -> Result<planner::PlanDir> {
+    let plan =
+        planner::read_plan_dir(dir).with_context(|| format!("plan directory {}", dir.display()))?;
+    for w in &plan.warnings {
+        output::warn(w);
+    }
+    Ok(plan)
+}
 
 /// A staged output directory (removed on drop unless committed).
 #[derive(Debug)]

@@ -10,7 +10,7 @@ use anyhow::{Context, Result, ensure};
 use planner::retime::{PlanSummary, RetimeSummary};
 use planner::trajectory::to_csv;
 
-use crate::outdir::StagedDir;
+use crate::outdir::{StagedDir, read_plan};
 use crate::output::time_scaling_lines;
 
 /// Run the command.
@@ -24,11 +24,10 @@ pub(crate) fn run(
     jerk: Option<f64>,
 ) -> Result<ExitCode> {
     let problem = planner::load(task).with_context(|| format!("in task {}", task.display()))?;
-    let summary_path = plan_dir.join("summary.json");
-    let text = std::fs::read_to_string(&summary_path)
-        .with_context(|| format!("reading {}", summary_path.display()))?;
-    let summary: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("parsing {}", summary_path.display()))?;
+    let summary_path = plan_dir.join(planner::SUMMARY_FILE);
+    // The plan's trajectory.csv must be the one its summary records (a damaged plan
+    // directory is refused before anything is written).
+    let summary = read_plan(plan_dir)?.summary;
     let plan = PlanSummary::from_json(&problem, &summary)
         .with_context(|| format!("in {}", summary_path.display()))?;
     if let Some(r) = rate {

@@ -8,6 +8,8 @@ use dynamics::nalgebra::Vector3;
 use planner::LengthMeasure;
 use serde_json::Value;
 
+use crate::outdir::read_plan;
+
 /// Relative tolerance for "the plan was made with this robot": the CSV holds lengths
 /// printed to about 15 digits, so a correct robot matches to ~1e-12; a wrong one is off
 /// by far more than this.
@@ -22,10 +24,10 @@ pub(crate) fn run(
     max_frames: usize,
 ) -> Result<ExitCode> {
     anyhow::ensure!(max_frames >= 2, "--max-frames must be at least 2");
-    let csv_path = plan_dir.join("trajectory.csv");
-    let file = std::fs::File::open(&csv_path)
-        .with_context(|| format!("cannot open {}", csv_path.display()))?;
-    let frames = viz::PlanFrames::from_csv(std::io::BufReader::new(file))
+    // trajectory.csv checked against summary.json's record of it before anything else.
+    let plan = read_plan(plan_dir)?;
+    let csv_path = plan_dir.join(planner::TRAJECTORY_FILE);
+    let frames = viz::PlanFrames::from_csv(plan.csv.as_slice())
         .with_context(|| format!("in {}", csv_path.display()))?;
     let task = task
         .map(|p| planner::Task::from_file(p).with_context(|| format!("in task {}", p.display())))
@@ -44,7 +46,10 @@ pub(crate) fn run(
             (t.limits.length_applies_to == LengthMeasure::Leg)
                 .then_some([t.limits.l_min, t.limits.l_max]),
         ),
-        None => (f_max_from_summary(&plan_dir.join("summary.json"))?, None),
+        None => (
+            f_max_from_summary(&plan.summary, &plan_dir.join(planner::SUMMARY_FILE))?,
+            None,
+        ),
     };
     let page = viz::html(
         &robot,
@@ -81,14 +86,7 @@ fn check_same_robot(robot: &dynamics::Robot, frames: &viz::PlanFrames, path: &Pa
 }
 
 /// Without a task: `f_max = check.max_force.value + check.margins.f_max` from summary.json.
-fn f_max_from_summary(path: &Path) -> Result<f64> {
-    let text = std::fs::read_to_string(path).with_context(|| {
-        format!(
-            "cannot read {} (or give --task for the force limit)",
-            path.display()
-        )
-    })?;
-    let v: Value = serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+fn f_max_from_summary(v: &Value, path: &Path) -> Result<f64> {
     let get = |ptr: &str| {
         v.pointer(ptr).and_then(Value::as_f64).with_context(|| {
             format!(

@@ -7,7 +7,9 @@ use common::{assert_success, root, stderr, stewart, summary};
 
 /// A plan directory holding the summary of the shipped `time` plan
 /// (`stewart plan data/tasks/time.json --seed 1`): its control points, `t_f` and sample
-/// count, the fields `retime` reads.
+/// count, the fields `retime` reads. Its `trajectory.csv` is a stand-in (one row): the
+/// summary predates the `trajectory` record, so the file is read unchecked but for a
+/// missing final newline, with a warning (integrity_cli.rs tests the records).
 fn time_plan(dir: &Path) -> PathBuf {
     let plan = dir.join("plan");
     std::fs::create_dir_all(&plan).unwrap();
@@ -22,6 +24,7 @@ fn time_plan(dir: &Path) -> PathBuf {
   ]
 }"#;
     std::fs::write(plan.join("summary.json"), summary).unwrap();
+    std::fs::write(plan.join("trajectory.csv"), "t,px\n0,1.6\n").unwrap();
     plan
 }
 
@@ -174,6 +177,7 @@ fn bad_inputs_exit_1_and_write_nothing() {
         .unwrap()
         .replacen("[1.6, 0.2, 0.6,", "[1.5, 0.2, 0.6,", 1);
     std::fs::write(other.join("summary.json"), text).unwrap();
+    std::fs::copy(plan.join("trajectory.csv"), other.join("trajectory.csv")).unwrap();
     let (code, err) = run(&other, &[]);
     assert_eq!(code, Some(1));
     assert!(

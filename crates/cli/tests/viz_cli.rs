@@ -112,6 +112,7 @@ fn view_writes_a_page_from_a_task_or_a_robot_and_refuses_bad_input() {
     // A plan directory without trajectory.csv names the file.
     let empty = dir.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
+    std::fs::copy(plan.join("summary.json"), empty.join("summary.json")).unwrap();
     let o = stewart(&[
         os("view"),
         s(&empty),
@@ -124,15 +125,17 @@ fn view_writes_a_page_from_a_task_or_a_robot_and_refuses_bad_input() {
     assert!(stderr(&o).contains("trajectory.csv"), "{}", stderr(&o));
     assert!(!bad.exists());
 
-    // A broken CSV cell names row and column.
+    // A broken CSV cell names row and column (beside a summary written before the
+    // trajectory record, so that the cell, not the checksum, is what fails).
     let broken = dir.path().join("broken");
     std::fs::create_dir(&broken).unwrap();
+    std::fs::write(broken.join("summary.json"), "{}").unwrap();
     let text = std::fs::read_to_string(plan.join("trajectory.csv")).unwrap();
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
     let mut cells: Vec<&str> = lines[3].split(',').collect();
     cells[2] = "oops";
     lines[3] = cells.join(",");
-    std::fs::write(broken.join("trajectory.csv"), lines.join("\n")).unwrap();
+    std::fs::write(broken.join("trajectory.csv"), lines.join("\n") + "\n").unwrap();
     let o = stewart(&[
         os("view"),
         s(&broken),

@@ -19,7 +19,7 @@
 //!
 //! | layer | holds |
 //! |---|---|
-//! | `base` | leaf types: trajectory rows, atomic writes, errors, the penalty rule, worst values, path points, the optimisers' settings |
+//! | `base` | leaf types: trajectory rows, atomic writes, the plan directory's integrity record and reader, errors, the penalty rule, worst values, path points, the optimisers' settings |
 //! | `model` | the planning problem and its objective; machine, actuator and workspace limits |
 //! | `check` | the dense post-check, time scaling, the instants of the worst violations |
 //! | `retime` | TOPP re-timing and the final timing of a plan |
@@ -38,6 +38,10 @@ pub use base::error::PlanError;
 pub use base::extreme::{Extreme, NEAR_ZERO_DET_FRACTION};
 pub use base::penalty::{
     Evaluation, SIGN_FLIP_NODE_PENALTY, SINGULAR_NODE_PENALTY, ViolationCounts,
+};
+pub use base::plan_dir::{
+    POSSIBLY_TRUNCATED, PlanDir, PlanDirError, SUMMARY_FILE, TRAJECTORY_FILE, TrajectoryDigest,
+    read_plan_dir,
 };
 pub use base::trajectory;
 pub use check::dense::{DenseCheck, Margins, check, sample};

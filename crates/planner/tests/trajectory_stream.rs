@@ -114,6 +114,25 @@ fn columns_are_found_by_name_and_extra_ones_ignored() {
 }
 
 #[test]
+fn a_last_line_without_its_newline_is_reported_as_possibly_truncated() {
+    let robot = Robot::from_json_str(ROBOT).unwrap();
+    let header = INPUT_COLUMNS.join(",");
+    let whole = format!("{header}\n0,{ROW}\n0.1,{ROW}\n");
+    assert_eq!(read_trajectory(whole.as_bytes()).unwrap().len(), 2);
+    // Cut after a complete number of the last row: every cell still parses.
+    let cut = &whole[..whole.len() - 1];
+    let e = read_trajectory(cut.as_bytes()).unwrap_err().to_string();
+    assert!(
+        e.contains("row 2") && e.contains("possibly truncated"),
+        "{e}"
+    );
+    let e = evaluate_stream(&robot, cut.as_bytes(), &mut Vec::new())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("possibly truncated"), "{e}");
+}
+
+#[test]
 fn huge_values_are_written_with_an_exponent_and_overflow_is_out_of_range() {
     let robot = Robot::from_json_str(ROBOT).unwrap();
     let header = INPUT_COLUMNS.join(",");

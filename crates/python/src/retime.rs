@@ -3,9 +3,10 @@
 
 use std::path::Path;
 
+use planner::PlanDirError;
 use planner::retime::{PlanSummary, RetimeError as PlanRetimeError, RetimeSummary};
 use planner::trajectory::output_header;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTypeError};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTypeError, PyUserWarning};
 use pyo3::prelude::*;
 
 use crate::errors::{DynamicsError, RetimeError};
@@ -72,19 +73,25 @@ impl RetimeResult {
     }
 }
 
-/// `DIR/summary.json` as a JSON value.
-fn read_summary(dir: &Path) -> PyResult<serde_json::Value> {
-    let path = dir.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        let msg = format!("cannot read plan summary {}: {e}", path.display());
-        if e.kind() == std::io::ErrorKind::NotFound {
-            PyFileNotFoundError::new_err(msg)
-        } else {
-            PyOSError::new_err(msg)
+/// `DIR/summary.json` as a JSON value, read by [`planner::read_plan_dir`] as every reader of
+/// a plan directory does: `trajectory.csv` must be the file the summary records. A summary
+/// without the record (an older plan) gives a `UserWarning`.
+fn read_summary(py: Python<'_>, dir: &Path) -> PyResult<serde_json::Value> {
+    let plan = planner::read_plan_dir(dir).map_err(|e| {
+        let msg = format!("plan directory {}: {e}", dir.display());
+        match e {
+            PlanDirError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+                PyFileNotFoundError::new_err(msg)
+            }
+            PlanDirError::Io { .. } => PyOSError::new_err(msg),
+            _ => RetimeError::new_err(msg),
         }
     })?;
-    serde_json::from_str(&text)
-        .map_err(|e| RetimeError::new_err(format!("plan summary JSON ({}): {e}", path.display())))
+    for w in &plan.warnings {
+        let text = std::ffi::CString::new(w.as_str()).unwrap_or_default();
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 1)?;
+    }
+    Ok(plan.summary)
 }
 
 /// The plan's summary and its directory (`None` for a `PlanResult`).
@@ -93,7 +100,10 @@ fn plan_summary(plan: &Bound<'_, PyAny>) -> PyResult<(serde_json::Value, Option<
         // The summary the plan would have written: read as `stewart retime` reads the file.
         Ok((to_value(p.get().summary.bind(plan.py()))?, None))
     } else if let Some(dir) = as_path(plan)? {
-        Ok((read_summary(&dir)?, Some(dir.display().to_string())))
+        Ok((
+            read_summary(plan.py(), &dir)?,
+            Some(dir.display().to_string()),
+        ))
     } else {
         Err(PyTypeError::new_err(format!(
             "plan must be a PlanResult or a plan directory (str or os.PathLike), got {}",
@@ -105,7 +115,8 @@ fn plan_summary(plan: &Bound<'_, PyAny>) -> PyResult<(serde_json::Value, Option<
 /// Re-time a plan's path time-optimally, as `stewart retime` does, without writing files.
 ///
 /// `plan`: a `PlanResult` of `stewart.plan`, or a plan directory (its `summary.json` is
-/// read, as by `stewart retime PLAN_DIR`). `task`: the plan's task, a path or a dict as in
+/// read, as by `stewart retime PLAN_DIR`, its `trajectory.csv` checked against the summary's
+/// record of it). `task`: the plan's task, a path or a dict as in
 /// `plan()`. `grid`: intervals of the path parameter (>= 2); `rate`: output sampling rate,
 /// Hz (default: the plan's written row spacing, `(output_samples - 1) / t_f`); `smooth`: the
 /// smooth option's window in `s`, `0 < smooth <= 0.5` (default: the bang-bang optimum);

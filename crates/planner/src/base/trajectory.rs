@@ -59,6 +59,13 @@ pub enum TrajectoryError {
     /// The file has no data rows.
     #[error("trajectory CSV has no data rows")]
     Empty,
+    /// The last line lacks its newline: the file may have been cut (every writer of this
+    /// format ends each line with one).
+    #[error("its last line (row {row}) has no newline: the file is possibly truncated")]
+    PossiblyTruncated {
+        /// 1-based data row of the last line.
+        row: usize,
+    },
     /// Inverse dynamics failed at a row (singular Jacobian, etc.).
     #[error("row {row} (t = {t} s): {source}")]
     Dynamics {
@@ -87,10 +94,13 @@ pub fn read_trajectory<R: std::io::Read>(reader: R) -> Result<Vec<TrajectoryRow>
 
 /// Reads a trajectory CSV one row at a time (constant memory): an iterator of rows.
 /// Columns are found by name as in [`read_trajectory`]; a UTF-8 byte-order mark is
-/// skipped. It does not report an empty file: count the rows.
+/// skipped. It does not report an empty file: count the rows. A file whose last line
+/// lacks its newline ends with [`TrajectoryError::PossiblyTruncated`] after its rows.
 #[derive(Debug)]
 pub struct TrajectoryReader<R> {
-    rdr: csv::Reader<R>,
+    rdr: csv::Reader<LastByte<R>>,
+    /// The end of the input has been seen (and reported if it lacked its newline).
+    ended: bool,
     /// Position of each of [`INPUT_COLUMNS`] in the file's records.
     columns: [usize; 19],
     record: csv::StringRecord,
@@ -105,7 +115,10 @@ impl<R: std::io::Read> TrajectoryReader<R> {
     pub fn new(reader: R) -> Result<Self, TrajectoryError> {
         let mut rdr = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
-            .from_reader(reader);
+            .from_reader(LastByte {
+                inner: reader,
+                last: None,
+            });
         let header: Vec<String> = rdr.headers()?.iter().map(str::to_string).collect();
         let mut columns = [0usize; 19];
         let mut missing = Vec::new();
@@ -132,6 +145,7 @@ impl<R: std::io::Read> TrajectoryReader<R> {
         }
         Ok(Self {
             rdr,
+            ended: false,
             columns,
             record: csv::StringRecord::new(),
             rows: 0,
@@ -171,12 +185,36 @@ impl<R: std::io::Read> TrajectoryReader<R> {
     }
 }
 
+/// A reader that remembers the last byte it passed on (the file's last byte at its end).
+#[derive(Debug)]
+struct LastByte<R> {
+    inner: R,
+    last: Option<u8>,
+}
+
+impl<R: std::io::Read> std::io::Read for LastByte<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        if n > 0 {
+            self.last = Some(buf[n - 1]);
+        }
+        Ok(n)
+    }
+}
+
 impl<R: std::io::Read> Iterator for TrajectoryReader<R> {
     type Item = Result<TrajectoryRow, TrajectoryError>;
 
     fn next(&mut self) -> Option<Self::Item> {
         match self.rdr.read_record(&mut self.record) {
-            Ok(false) => None,
+            Ok(false) => {
+                let cut = self.rdr.get_ref().last.is_some_and(|b| b != b'\n');
+                if self.ended || !cut {
+                    return None;
+                }
+                self.ended = true;
+                Some(Err(TrajectoryError::PossiblyTruncated { row: self.rows }))
+            }
             Err(e) => Some(Err(e.into())),
             Ok(true) => {
                 self.rows += 1;

@@ -6,6 +6,7 @@ use task::{CostSpec, EnergyDefinition};
 
 use crate::base::penalty::Evaluation;
 use crate::base::penalty::ViolationCounts;
+use crate::base::plan_dir::TrajectoryDigest;
 use crate::base::trajectory::EvaluatedRow;
 use crate::check::dense::DenseCheck;
 use crate::model::problem::Problem;
@@ -121,6 +122,9 @@ pub struct Summary {
     /// Uniform instants of the rows of `trajectory.csv` (`resolution.output_samples`; the
     /// check's samples under the time-optimal timing).
     pub output_samples: usize,
+    /// The record of `trajectory.csv` (rows, first and last `t`, bytes, SHA-256) that
+    /// the readers of a plan directory check the file against.
+    pub trajectory: TrajectoryDigest,
     /// Violations at the Simpson nodes the optimiser saw.
     pub node_violations: ViolationCounts,
     /// Optimiser statistics.
@@ -176,6 +180,7 @@ impl Plan {
             t_f: self.timing.as_ref().map_or(e.travel_time, |t| t.t_f_after),
             check: self.check.clone(),
             output_samples: self.output_samples,
+            trajectory: TrajectoryDigest::of_rows(&self.rows),
             node_violations: e.violations,
             optimizer: self.optimizer.clone(),
             control_points: self.control_points.clone(),

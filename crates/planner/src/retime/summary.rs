@@ -4,6 +4,7 @@
 
 use serde::Serialize;
 
+use crate::base::plan_dir::TrajectoryDigest;
 use crate::check::dense::DenseCheck;
 use crate::model::problem::Problem;
 use crate::retime::report::TimingReport;
@@ -187,6 +188,8 @@ pub struct RetimeSummary {
     pub t_f: f64,
     /// The re-timing's report.
     pub timing: TimingReport,
+    /// The record of the re-timing's `trajectory.csv` (see [`TrajectoryDigest`]).
+    pub trajectory: TrajectoryDigest,
     /// The dense check of the re-timed rows.
     pub check: DenseCheck,
     /// The plan's control points (the path is unchanged).
@@ -209,6 +212,7 @@ impl RetimeSummary {
             violations: retimed.check.violations.clone(),
             t_f: timing.t_f_after,
             timing,
+            trajectory: TrajectoryDigest::of_rows(&retimed.rows),
             check: retimed.check.clone(),
             control_points: plan.control_points.clone(),
         }

@@ -262,8 +262,10 @@ def retime(
     ``f_max``), as ``stewart retime`` does, without writing files.
 
     ``plan`` is a :class:`PlanResult` of :func:`plan` or a plan directory (its
-    ``summary.json`` is read, as by ``stewart retime PLAN_DIR``); both give the same
-    result. ``task`` is the plan's task, a path or a dict as for :func:`plan`. ``grid``:
+    ``summary.json`` is read, as by ``stewart retime PLAN_DIR``, and its
+    ``trajectory.csv`` must be the file the summary's ``trajectory`` record names: rows,
+    first and last ``t``, size, SHA-256; a summary without the record gives a
+    ``UserWarning``); both give the same result. ``task`` is the plan's task, a path or a dict as for :func:`plan`. ``grid``:
     intervals of the path parameter ``s`` (>= 2; intervals that exceed a limit inside are
     halved). ``rate``: output sampling rate, Hz (default: the plan's row spacing,
     ``(output_samples - 1) / t_f``). ``smooth``: the smooth option's window in ``s``,
@@ -275,5 +277,8 @@ def retime(
 
     Raises ``RetimeError`` naming the option or the summary field, ``TaskError`` /
     ``RobotError`` for the task, ``DynamicsError`` for a singular path,
-    ``FileNotFoundError`` for a missing ``summary.json``, ``TypeError`` for a ``plan``
+    ``RetimeError`` for a plan directory whose ``trajectory.csv`` does not match its
+    summary (cut, edited; the message names what differs, "possibly truncated" for a
+    last line without its newline), ``FileNotFoundError`` for a missing ``summary.json``
+    or ``trajectory.csv``, ``TypeError`` for a ``plan``
     that is neither a ``PlanResult`` nor a path."""
