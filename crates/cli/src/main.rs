@@ -5,6 +5,7 @@
 //! stewart inverse-dynamics --robot ROBOT.json --trajectory IN.csv [--out OUT.csv]
 //! stewart view PLAN_DIR --out plan.html (--task TASK.json | --robot ROBOT.json)
 //! stewart export-mjcf ROBOT.json --out robot.xml [--task TASK.json] [--pose px,py,pz,psi,theta,phi]
+//! stewart export PLAN_DIR --task TASK.json --format ros-json|ros-yaml|csv --rate HZ --out FILE [--units si|mm-deg]
 //! ```
 //! Exit codes (`output::EXIT_CODES`, also in `--help` and the README): 0 success; 1
 //! error (bad input, I/O; nothing written); 2 usage error (clap's); 3 a plan was written
@@ -135,13 +136,37 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         jerk: Option<f64>,
     },
+    /// Write a plan resampled at a controller's rate, its own timing sampled (no
+    /// re-timing): a ROS-style joint trajectory of the legs and of the task coordinates
+    /// (JSON or YAML), or a CSV (docs/guide.md, "Exporting a plan for a controller").
+    Export {
+        /// Plan directory of `stewart plan` or `stewart retime` (checked as `view` does).
+        plan_dir: PathBuf,
+        /// The plan's task file (the robot, for the legs).
+        #[arg(long)]
+        task: PathBuf,
+        /// Output format.
+        #[arg(long, value_enum)]
+        format: export::Format,
+        /// Samples per second, Hz; the last sample is at t_f exactly.
+        #[arg(long, allow_negative_numbers = true)]
+        rate: f64,
+        /// Output file (written whole or not at all).
+        #[arg(long)]
+        out: PathBuf,
+        /// Units of the CSV: si (m, rad) or mm-deg (mm, deg); ROS formats are SI.
+        #[arg(long, value_enum, default_value = "si")]
+        units: export::Units,
+    },
 }
 
+mod export;
 mod export_mjcf;
 mod inverse_dynamics;
 mod outdir;
 mod output;
 mod plan;
+mod resample;
 mod retime;
 mod view;
 
@@ -190,6 +215,14 @@ fn main() -> ExitCode {
             smooth,
             jerk,
         } => retime::run(&plan_dir, &task, &out, rate, grid, smooth, jerk),
+        Command::Export {
+            plan_dir,
+            task,
+            format,
+            rate,
+            out,
+            units,
+        } => export::run(&plan_dir, &task, format, rate, &out, units),
     };
     match result {
         Ok(code) => code,
