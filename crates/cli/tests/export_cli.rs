@@ -2,13 +2,13 @@
 //! evaluated at the samples, the last sample at `t_f`, the units, and bad input refused
 //! with nothing written.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 use planner::retime::PlanSummary;
 
 mod common;
-use common::{root, stderr, stewart, summary};
+use common::{small_plan, stderr, stewart, summary};
 
 fn p(path: &Path) -> &str {
     path.to_str().unwrap()
@@ -16,28 +16,6 @@ fn p(path: &Path) -> &str {
 
 fn run(args: &[&str]) -> Output {
     stewart().args(args).output().unwrap()
-}
-
-/// A plan of the shipped minimum-force task (uniform clock, `t_f = 20 s`) at a tiny
-/// budget: the export does not care how good it is.
-fn small_plan(dir: &Path) -> (PathBuf, PathBuf) {
-    let mut task: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(root().join("data/tasks/force-constant.json")).unwrap(),
-    )
-    .unwrap();
-    task["robot"] = root()
-        .join("data/robots/chapter-no-spin.json")
-        .display()
-        .to_string()
-        .into();
-    task["optimizer"] = serde_json::json!({"particles": 6, "max_iterations": 4});
-    task["resolution"] = serde_json::json!({"check_samples": 201, "output_samples": 201});
-    let task_path = dir.join("task.json");
-    std::fs::write(&task_path, task.to_string()).unwrap();
-    let plan = dir.join("plan");
-    let o = run(&["plan", p(&task_path), "--out", p(&plan), "--quiet"]);
-    assert!(plan.join("trajectory.csv").is_file(), "{}", stderr(&o));
-    (task_path, plan)
 }
 
 fn export(
@@ -100,7 +78,7 @@ fn planned_row(problem: &planner::Problem, plan: &PlanSummary, t: f64) -> Vec<f6
 #[test]
 fn the_csv_is_the_plan_evaluated_at_its_instants_in_either_units() {
     let dir = tempfile::tempdir().unwrap();
-    let (task, plan_dir) = small_plan(dir.path());
+    let (task, plan_dir) = small_plan(dir.path(), "chapter-no-spin.json", 201);
     let problem = planner::load(&task).unwrap();
     let s = summary(&plan_dir);
     let plan = PlanSummary::from_json(&problem, &s).unwrap();
@@ -181,7 +159,7 @@ fn seconds(t: &serde_json::Value) -> f64 {
 #[test]
 fn ros_json_and_yaml_hold_the_legs_and_the_task_coordinates_of_the_csv() {
     let dir = tempfile::tempdir().unwrap();
-    let (task, plan_dir) = small_plan(dir.path());
+    let (task, plan_dir) = small_plan(dir.path(), "chapter-no-spin.json", 201);
     let t_f = summary(&plan_dir)["t_f"].as_f64().unwrap();
     let csv_path = dir.path().join("e.csv");
     let o = export(&plan_dir, &task, "csv", "10", &csv_path, &[]);
@@ -244,7 +222,7 @@ fn ros_json_and_yaml_hold_the_legs_and_the_task_coordinates_of_the_csv() {
 #[test]
 fn bad_rates_units_and_damaged_plans_are_refused_with_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
-    let (task, plan_dir) = small_plan(dir.path());
+    let (task, plan_dir) = small_plan(dir.path(), "chapter-no-spin.json", 201);
     let out = dir.path().join("never.csv");
     for rate in ["0", "-3", "nan", "inf", "1e12"] {
         let o = export(&plan_dir, &task, "csv", rate, &out, &[]);
@@ -278,7 +256,7 @@ fn bad_rates_units_and_damaged_plans_are_refused_with_nothing_written() {
 #[test]
 fn a_retimed_plan_is_sampled_at_its_own_timing_exactly_or_else_interpolated() {
     let dir = tempfile::tempdir().unwrap();
-    let (task, plan_dir) = small_plan(dir.path());
+    let (task, plan_dir) = small_plan(dir.path(), "chapter-no-spin.json", 201);
     let retimed = dir.path().join("retimed");
     let o = run(&[
         "retime",

@@ -7,37 +7,11 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod common;
-use common::{root, stderr, stewart, summary};
+use common::{root, small_plan, stderr, stewart, summary};
 
-/// A plan of the shipped minimum-force task at a tiny budget with the default 2001 rows
-/// (the case of the issue: cut after 5 000 bytes, 6 of 2001 rows are left).
-fn small_plan(dir: &Path) -> (PathBuf, PathBuf) {
-    let mut task: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(root().join("data/tasks/force-constant.json")).unwrap(),
-    )
-    .unwrap();
-    task["robot"] = root()
-        .join("data/robots/chapter.json")
-        .display()
-        .to_string()
-        .into();
-    task["optimizer"] = serde_json::json!({"particles": 6, "max_iterations": 4});
-    task["resolution"] = serde_json::json!({"check_samples": 2001, "output_samples": 2001});
-    let task_path = dir.join("task.json");
-    std::fs::write(&task_path, task.to_string()).unwrap();
-    let plan = dir.join("plan");
-    let o = run(&[
-        "plan",
-        p(&task_path),
-        "--out",
-        p(&plan),
-        "--quiet",
-        "--seed",
-        "1",
-    ]);
-    assert!(plan.join("trajectory.csv").is_file(), "{}", stderr(&o));
-    (task_path, plan)
-}
+/// Rows of the small plans: the default 2001, the case of the issue (cut after 5 000
+/// bytes, 6 of 2001 rows are left).
+const ISSUE_ROWS: usize = 2001;
 
 fn p(path: &Path) -> &str {
     path.to_str().unwrap()
@@ -80,7 +54,7 @@ fn damaged(plan: &Path, name: &str, edit: impl Fn(&mut Vec<u8>)) -> PathBuf {
 #[test]
 fn a_cut_or_edited_trajectory_is_refused_and_an_intact_one_read() {
     let dir = tempfile::tempdir().unwrap();
-    let (task, plan) = small_plan(dir.path());
+    let (task, plan) = small_plan(dir.path(), "chapter.json", ISSUE_ROWS);
     let record = summary(&plan)["trajectory"].clone();
     assert_eq!(record["rows"], 2001, "{record}");
 
@@ -145,7 +119,7 @@ fn a_cut_or_edited_trajectory_is_refused_and_an_intact_one_read() {
 #[test]
 fn a_summary_without_the_record_is_read_with_a_warning_unless_the_csv_is_cut() {
     let dir = tempfile::tempdir().unwrap();
-    let (task, plan) = small_plan(dir.path());
+    let (task, plan) = small_plan(dir.path(), "chapter.json", ISSUE_ROWS);
     let old = damaged(&plan, "old", |_| {});
     let mut s = summary(&old);
     s.as_object_mut().unwrap().remove("trajectory");
@@ -171,7 +145,7 @@ fn a_summary_without_the_record_is_read_with_a_warning_unless_the_csv_is_cut() {
 #[test]
 fn inverse_dynamics_refuses_a_csv_cut_mid_line_and_prints_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    let (_, plan) = small_plan(dir.path());
+    let (_, plan) = small_plan(dir.path(), "chapter.json", ISSUE_ROWS);
     let robot = root().join("data/robots/chapter.json");
     let csv = std::fs::read(plan.join("trajectory.csv")).unwrap();
     let cut = dir.path().join("cut.csv");

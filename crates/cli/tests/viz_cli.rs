@@ -1,11 +1,11 @@
 //! `stewart view` and `stewart export-mjcf` as a user runs them: output written
 //! atomically on success, exit 1 and nothing written on bad input.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 mod common;
-use common::{assert_success, root, stderr};
+use common::{assert_success, root, small_plan, stderr};
 
 fn stewart(args: &[&std::ffi::OsStr]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_stewart"))
@@ -22,38 +22,10 @@ fn os(x: &str) -> &std::ffi::OsStr {
     std::ffi::OsStr::new(x)
 }
 
-/// A plan of the shipped minimum-force task at a tiny budget (the view does not care how
-/// good it is).
-fn small_plan(dir: &Path) -> (PathBuf, PathBuf) {
-    let mut task: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(root().join("data/tasks/force-constant.json")).unwrap(),
-    )
-    .unwrap();
-    task["robot"] = root()
-        .join("data/robots/chapter.json")
-        .display()
-        .to_string()
-        .into();
-    task["optimizer"] = serde_json::json!({"particles": 6, "max_iterations": 4});
-    task["resolution"] = serde_json::json!({"check_samples": 201, "output_samples": 201});
-    let task_path = dir.join("task.json");
-    std::fs::write(&task_path, task.to_string()).unwrap();
-    let plan = dir.join("plan");
-    let o = stewart(&[
-        os("plan"),
-        s(&task_path),
-        os("--out"),
-        s(&plan),
-        os("--quiet"),
-    ]);
-    assert!(plan.join("trajectory.csv").is_file(), "{}", stderr(&o));
-    (task_path, plan)
-}
-
 #[test]
 fn view_writes_a_page_from_a_task_or_a_robot_and_refuses_bad_input() {
     let dir = tempfile::tempdir().unwrap();
-    let (task, plan) = small_plan(dir.path());
+    let (task, plan) = small_plan(dir.path(), "chapter.json", 201);
     let out = dir.path().join("plan.html");
     let o = stewart(&[
         os("view"),

@@ -34,3 +34,36 @@ pub(crate) fn summary(dir: &Path) -> serde_json::Value {
         .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("parsing {}: {e}", path.display()))
 }
+
+/// A plan of the shipped minimum-force task (uniform clock, `t_f = 20 s`, seed 1) on
+/// `data/robots/ROBOT` at a tiny budget (6 particles × 4 iterations: the tests that use
+/// it do not care how good the plan is) with `samples` check and output rows; returns the
+/// task file written into `dir` and the plan directory `dir/plan`.
+#[track_caller]
+pub(crate) fn small_plan(dir: &Path, robot: &str, samples: usize) -> (PathBuf, PathBuf) {
+    let mut task: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("data/tasks/force-constant.json")).unwrap(),
+    )
+    .unwrap();
+    task["robot"] = root()
+        .join("data/robots")
+        .join(robot)
+        .display()
+        .to_string()
+        .into();
+    task["optimizer"] = serde_json::json!({"particles": 6, "max_iterations": 4});
+    task["resolution"] = serde_json::json!({"check_samples": samples, "output_samples": samples});
+    let task_path = dir.join("task.json");
+    std::fs::write(&task_path, task.to_string()).unwrap();
+    let plan = dir.join("plan");
+    let o = stewart()
+        .arg("plan")
+        .arg(&task_path)
+        .arg("--out")
+        .arg(&plan)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(plan.join("trajectory.csv").is_file(), "{}", stderr(&o));
+    (task_path, plan)
+}
