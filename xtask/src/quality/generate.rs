@@ -12,7 +12,7 @@
 //! checks of `Problem::new` — and at least [`Machine::min_move`] m or [`MIN_TURN`] rad
 //! apart. The same generator seed gives the same tasks.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use dynamics::Robot;
@@ -311,7 +311,7 @@ fn task_json(
         json!({"fixed": t})
     };
     let mut v = json!({
-        "robot": path_string(robot_path),
+        "robot": robot_path.display().to_string(),
         "start": start,
         "goal": goal,
         "limits": (m.limits)(),
@@ -324,10 +324,6 @@ fn task_json(
         v["timing"] = json!("time-optimal");
     }
     v
-}
-
-fn path_string(p: &Path) -> String {
-    PathBuf::from(p).display().to_string()
 }
 
 #[cfg(test)]

@@ -2,11 +2,9 @@
 
 use super::*;
 
-/// The quick mode plans its two tasks for two seeds at two budgets and every number
-/// it reports is consistent with the runs.
-#[test]
-fn quick_mode_measures_two_tasks_two_seeds_two_budgets() {
-    let o = Options {
+/// `--quick --factor 2`, every other option at its command-line default.
+fn quick_options() -> Options {
+    Options {
         tasks: None,
         seeds: 10,
         factor: 2,
@@ -20,6 +18,16 @@ fn quick_mode_measures_two_tasks_two_seeds_two_budgets() {
         random: None,
         generator_seed: 1,
         write_tasks: None,
+    }
+}
+
+/// The quick mode plans its two tasks for two seeds at two budgets and every number
+/// it reports is consistent with the runs.
+#[test]
+fn quick_mode_measures_two_tasks_two_seeds_two_budgets() {
+    let o = Options {
+        seeds: 10,
+        ..quick_options()
     };
     let runs = measure(&o).unwrap();
     assert_eq!(runs.len(), 2 * 2 * 2);
@@ -81,19 +89,11 @@ fn quick_mode_measures_two_tasks_two_seeds_two_budgets() {
 fn random_mode_plans_generated_tasks_and_runs_the_larger_budget_once() {
     let dir = tempfile::tempdir().unwrap();
     let o = Options {
-        tasks: None,
         seeds: 2,
-        factor: 2,
-        control_points: None,
-        simpson: None,
-        out: None,
-        quick: true,
-        reference: None,
-        update_reference: None,
-        from_csv: None,
         random: Some(1),
         generator_seed: 3,
         write_tasks: Some(dir.path().to_path_buf()),
+        ..quick_options()
     };
     let runs = measure(&o).unwrap();
     let names: Vec<(&str, u32, u64)> = runs
